@@ -1,0 +1,1 @@
+"""agents layer; see ../shared/docs/architecture.md."""

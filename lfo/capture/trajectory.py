@@ -1,0 +1,236 @@
+"""The one demonstration type (in-memory ``lfo.trajectory/1``) and its single loader/writer.
+
+A demonstration is either *captured* (dense ``frames`` at ``fps``) or *performed* (``steps``
+from a start pose; frames are the straight-line interpolation of the steps). Everything
+downstream (features, models, agents, the review app) reads poses through
+:meth:`Demonstration.poses`, so both kinds are scored the same way.
+
+Poses are ``(x, y, theta)`` in the table frame (metres, radians CCW, theta meaningful mod pi/2).
+Arrays of frames have shape ``(T, 2, 3)``: frame, block, (x, y, theta).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from lfo.actions import parse_action
+from lfo.capture.constants import BLOCK_SIZE, DEFAULT_SPEED, FPS, TABLE_EXTENT
+from lfo.utils import atomic
+from lfo.utils.errors import InputError
+
+FORMAT = "lfo.trajectory/1"
+HALF_PI = math.pi / 2
+
+_KNOWN_KEYS = {
+    "format", "action", "sentence", "block_size", "table", "moving", "start", "steps", "planner",
+    "sim", "seconds", "frames", "fps", "source", "names", "speed",
+}
+
+
+def wrap_quarter(theta):
+    """Wrap a yaw (or array of yaws) into [-pi/4, pi/4): a square's yaw is only defined mod pi/2."""
+    return (np.asarray(theta, dtype=float) + math.pi / 4) % HALF_PI - math.pi / 4
+
+
+@dataclass
+class Step:
+    """One agent move: block ``object`` slides straight to pose ``to``; ``ok`` False = refused."""
+
+    object: int
+    to: tuple[float, float, float]
+    ok: bool = True
+    progress: float | None = None
+
+    def to_json(self) -> dict:
+        d = {"object": int(self.object), "to": [float(v) for v in self.to], "ok": bool(self.ok)}
+        if self.progress is not None:
+            d["progress"] = float(self.progress)
+        return d
+
+
+@dataclass
+class Demonstration:
+    """One demonstration (captured or performed); see ``../shared/docs/formats.md``."""
+
+    start: np.ndarray  # (2, 3) start poses of both blocks
+    action: str | None = None
+    sentence: str | None = None
+    block_size: float = BLOCK_SIZE
+    table: tuple[float, float, float, float] = TABLE_EXTENT
+    moving: int = 0
+    steps: list[Step] = field(default_factory=list)
+    frames: np.ndarray | None = None  # (T, 2, 3) dense poses, the truth where present
+    fps: float = FPS
+    planner: str | None = None
+    sim: str | None = None
+    seconds: float | None = None
+    source: dict | None = None
+    names: list[str] | None = None
+    speed: float | None = None  # m/s used to interpolate steps (extension; default DEFAULT_SPEED)
+    extra: dict = field(default_factory=dict)  # unknown keys, kept verbatim on write
+
+    @property
+    def static(self) -> int:
+        """Index of the static block (the one the sentence's object names)."""
+        return 1 - self.moving
+
+    def poses(self, speed: float | None = None) -> np.ndarray:
+        """Dense per-frame poses ``(T, 2, 3)``: ``frames`` if present, else interpolated steps."""
+        if self.frames is not None and len(self.frames):
+            return self.frames
+        return interpolate_steps(self.start, self.steps, fps=self.fps, speed=speed or self.speed or DEFAULT_SPEED)
+
+    def step_frame_ends(self, speed: float | None = None) -> list[int]:
+        """Index in :meth:`poses` of the last frame of each step (for per-step progress)."""
+        ends, t = [], 0
+        poses = np.array(self.start, dtype=float)
+        for step in self.steps:
+            if step.ok:
+                n = _n_frames(poses[step.object], np.asarray(step.to, float), self.fps, speed or self.speed or DEFAULT_SPEED)
+                t += n
+                poses[step.object] = step.to
+            ends.append(t)
+        return ends
+
+    def to_json(self) -> dict:
+        """The ``lfo.trajectory/1`` object (plain JSON types)."""
+        d: dict[str, Any] = {"format": FORMAT}
+        if self.action is not None:
+            d["action"] = self.action
+        if self.sentence is not None:
+            d["sentence"] = self.sentence
+        d["block_size"] = float(self.block_size)
+        d["table"] = [float(v) for v in self.table]
+        d["moving"] = int(self.moving)
+        d["start"] = np.asarray(self.start, float).round(6).tolist()
+        d["steps"] = [s.to_json() for s in self.steps]
+        for key in ("planner", "sim", "seconds", "speed", "source", "names"):
+            value = getattr(self, key)
+            if value is not None:
+                d[key] = value
+        if self.frames is not None:
+            d["frames"] = np.asarray(self.frames, float).round(6).tolist()
+            d["fps"] = float(self.fps)
+        d.update(self.extra)
+        return d
+
+    @classmethod
+    def from_json(cls, obj: Any, where: str = "trajectory") -> "Demonstration":
+        """Parse and validate one ``lfo.trajectory/1`` object; raise InputError naming ``where``."""
+        if not isinstance(obj, dict):
+            raise InputError(f"{where}: expected a JSON object, got {type(obj).__name__}")
+        fmt = obj.get("format", FORMAT)
+        if fmt != FORMAT:
+            raise InputError(f"{where}: format {fmt!r} is not {FORMAT!r}")
+        action = obj.get("action")
+        if action is not None:
+            action = parse_action(action)
+        start = _poses_array(obj.get("start"), (2, 3), f"{where}.start")
+        frames = obj.get("frames")
+        if frames is not None:
+            frames = _poses_array(frames, (None, 2, 3), f"{where}.frames")
+            if len(frames) == 0:
+                raise InputError(f"{where}.frames: empty (a captured demonstration needs at least one frame)")
+        steps = []
+        for i, s in enumerate(obj.get("steps") or []):
+            if not isinstance(s, dict) or "to" not in s:
+                raise InputError(f"{where}.steps[{i}]: expected {{'object', 'to', 'ok'}}")
+            to = _poses_array(s["to"], (3,), f"{where}.steps[{i}].to")
+            obj_i = int(s.get("object", obj.get("moving", 0)))
+            if obj_i not in (0, 1):
+                raise InputError(f"{where}.steps[{i}].object: {obj_i} is not 0 or 1")
+            steps.append(Step(obj_i, tuple(to.tolist()), bool(s.get("ok", True)), s.get("progress")))
+        moving = int(obj.get("moving", 0))
+        if moving not in (0, 1):
+            raise InputError(f"{where}.moving: {moving} is not 0 or 1")
+        table = obj.get("table", list(TABLE_EXTENT))
+        if not (isinstance(table, list) and len(table) == 4 and table[0] < table[2] and table[1] < table[3]):
+            raise InputError(f"{where}.table: expected [xmin, ymin, xmax, ymax], got {table!r}")
+        block_size = float(obj.get("block_size", BLOCK_SIZE))
+        if not (0 < block_size < 10):
+            raise InputError(f"{where}.block_size: {block_size} is not a positive size in metres")
+        return cls(
+            start=start, action=action, sentence=obj.get("sentence"), block_size=block_size,
+            table=tuple(float(v) for v in table), moving=moving, steps=steps, frames=frames,
+            fps=float(obj.get("fps", FPS)), planner=obj.get("planner"), sim=obj.get("sim"),
+            seconds=obj.get("seconds"), source=obj.get("source"), names=obj.get("names"),
+            speed=obj.get("speed"), extra={k: v for k, v in obj.items() if k not in _KNOWN_KEYS},
+        )
+
+
+def _poses_array(value: Any, shape: tuple, where: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: expected numbers of shape {shape}, got {str(value)[:60]!r}") from None
+    if arr.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, arr.shape)):
+        raise InputError(f"{where}: expected shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{where}: contains NaN or infinite values")
+    return arr
+
+
+def _n_frames(a: np.ndarray, b: np.ndarray, fps: float, speed: float) -> int:
+    """Frames a straight slide from pose ``a`` to ``b`` takes at ``speed`` m/s (at least one)."""
+    dist = float(np.hypot(*(b[:2] - a[:2])))
+    return max(1, int(math.ceil(dist / speed * fps)))
+
+
+def interpolate_steps(start, steps: Iterable[Step], fps: float = FPS, speed: float = DEFAULT_SPEED) -> np.ndarray:
+    """Frames of a performed demonstration: each accepted step slides straight at ``speed``.
+
+    The yaw turns with the slide by the shortest equivalent angle (mod pi/2). Refused steps
+    (``ok`` False) add no frames. The first frame is the start pose.
+    """
+    poses = np.array(start, dtype=float)
+    out = [poses.copy()]
+    for step in steps:
+        if not step.ok:
+            continue
+        a, b = poses[step.object].copy(), np.asarray(step.to, dtype=float)
+        n = _n_frames(a, b, fps, speed)
+        t = (np.arange(1, n + 1) / n)[:, None]
+        dtheta = float(wrap_quarter(b[2] - a[2]))
+        seg = np.repeat(poses[None], n, axis=0)
+        seg[:, step.object, :2] = a[:2] + t * (b[:2] - a[:2])
+        seg[:, step.object, 2] = a[2] + t[:, 0] * dtheta
+        seg[-1, step.object, 2] = b[2]
+        out.extend(seg)
+        poses = seg[-1].copy()
+    return np.asarray(out)
+
+
+def load_trajectories(path: str | os.PathLike) -> list[Demonstration]:
+    """Read a trajectories file (a JSON list, or one object) into Demonstrations.
+
+    Raises InputError naming the file on a missing file, bad JSON or an invalid entry.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("no such file" if not path.exists() else "not a file", path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8-sig"))
+    except json.JSONDecodeError as exc:
+        raise InputError(f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", path) from None
+    except UnicodeDecodeError:
+        raise InputError("not UTF-8 text", path) from None
+    items = data if isinstance(data, list) else [data]
+    demos = []
+    for i, item in enumerate(items):
+        try:
+            demos.append(Demonstration.from_json(item, where=f"[{i}]"))
+        except InputError as exc:
+            raise InputError(exc.message, path) from None
+    return demos
+
+
+def save_trajectories(path: str | os.PathLike, demos: Iterable[Demonstration]) -> None:
+    """Write demonstrations as a JSON list of ``lfo.trajectory/1``, atomically."""
+    atomic.write_json(path, [d.to_json() for d in demos], indent=None)

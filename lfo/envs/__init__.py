@@ -1,0 +1,1 @@
+"""envs layer; see ../shared/docs/architecture.md."""

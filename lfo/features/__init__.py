@@ -1,0 +1,1 @@
+"""features layer; see ../shared/docs/architecture.md."""

@@ -1,0 +1,1 @@
+"""review layer; see ../shared/docs/architecture.md."""

@@ -1,0 +1,1 @@
+"""sim2d layer; see ../shared/docs/architecture.md."""

@@ -1,0 +1,1 @@
+"""sim3d layer; see ../shared/docs/architecture.md."""

@@ -1,0 +1,1 @@
+"""Small helpers shared by every layer: errors, atomic writes, command wrappers, seeding."""
