@@ -1,0 +1,4 @@
+# @package task
+# Slide A away B: one option of the task group.
+name: away
+action: away

@@ -1,0 +1,12 @@
+# python -m lfo.train task=<action>: the whole pipeline for one action.
+defaults:
+  - task: ???            # closer | away | next_to | past | around | events
+  - model: lstm          # progress model + classifier hyper-parameters (tasks/model/)
+  - agent: greedy_continuous   # the default agent (tasks/agent/)
+  - _self_
+
+data: null               # null = the embedded synthetic default set; or a folder/file of ECAT sessions
+features: both           # qual | quant | both
+seed: 0
+stage: all               # models | agents | all
+artifacts: null          # default artifacts/<task>/
