@@ -10,3 +10,12 @@ features: both           # qual | quant | both
 seed: 0
 stage: all               # models | agents | all
 artifacts: null          # default artifacts/<task>/
+
+hydra:
+  job:
+    chdir: false          # paths in overrides stay relative to where you ran the command
+  run:
+    dir: artifacts/.runs/${task.name}/${now:%Y%m%d-%H%M%S}
+  sweep:
+    dir: artifacts/.runs/multirun/${now:%Y%m%d-%H%M%S}
+    subdir: ${task.name}-seed${seed}

@@ -135,9 +135,9 @@ class Demonstration:
         start = _poses_array(obj.get("start"), (2, 3), f"{where}.start")
         frames = obj.get("frames")
         if frames is not None:
-            frames = _poses_array(frames, (None, 2, 3), f"{where}.frames")
             if len(frames) == 0:
                 raise InputError(f"{where}.frames: empty (a captured demonstration needs at least one frame)")
+            frames = _poses_array(frames, (None, 2, 3), f"{where}.frames")
         steps = []
         for i, s in enumerate(obj.get("steps") or []):
             if not isinstance(s, dict) or "to" not in s:
