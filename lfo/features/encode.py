@@ -1,0 +1,212 @@
+"""Per-frame feature vectors for learning: quantitative columns and one-hot QSRs, batched.
+
+``extract`` turns poses (T, 2, 3) or (N, T, 2, 3) into float32 (T, D) or (N, T, D). Every
+frame's row depends only on that frame and the one before it, so a continuation given the
+previous frame (``prev``) equals the tail of the whole sequence exactly -- what incremental
+scoring by the agents relies on.
+
+Qualitative columns (A = moving block, B = static block), after the quantitative ones when
+``feature_set="both"``; one-hot groups are all 0 where undefined (first frame without ``prev``
+for mos, QTC and the changes):
+
+======================  =====  ==============================================================
+name                    n      meaning
+======================  =====  ==============================================================
+cardir=<l>              9      QSRLib cardir of A relative to B, l in n ne e se s sw w nw eq
+argd=<l>                k      QSRLib argd label (default close, near, far; sorted by value)
+mos.A=m, mos.A=s        2      A moving / static (threshold ``mos`` m/frame)
+mos.B=m, mos.B=s        2      B moving / static
+qtc.q1=- / 0 / +        3      QTC_C q1: A toward (-) / away from (+) B
+qtc.q2=- / 0 / +        3      q2: B toward / away from A
+qtc.q4=- / 0 / +        3      q4: A moves left (-) / right (+) of the line A->B
+qtc.q5=- / 0 / +        3      q5: B moves left / right of the line B->A
+d.cardir=ccw/same/cw/   4      cardir change since the previous frame: 1-3 sectors
+  other                        counter-clockwise / none / clockwise (n->ne->e is clockwise,
+                               seen from above) / to or from eq, or a jump of 4 sectors
+d.argd=closer/same/     3      argd change: to a smaller / the same / a larger bin
+  farther
+======================  =====  ==============================================================
+
+Changes of mos and QTC are not included: they are accelerations, need two frames of history,
+and would break the one-frame ``prev`` continuation; the sequence model sees consecutive
+frames anyway.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfo.capture.constants import BLOCK_SIZE
+from lfo.features import quantitative
+from lfo.features.qsr import CARDIR_EQ, CARDIR_LABELS, QSRParams, argd_index, cardir_index, qtc_pairwise
+from lfo.utils.errors import InputError
+
+#: Selectable feature sets (``features=`` in the train config).
+FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both")
+
+#: Frames per chunk: keeps every temporary in cache (about 4x faster than whole batches).
+_CHUNK_FRAMES = 4096
+_QTC_SLOTS = ("q1", "q2", "q4", "q5")
+_SYMBOLS = ("-", "0", "+")
+_D_CARDIR = ("ccw", "same", "cw", "other")
+_D_ARGD = ("closer", "same", "farther")
+
+
+def qualitative_names(params: QSRParams | None = None) -> list[str]:
+    """Names of the qualitative columns for ``params`` (argd labels vary with it)."""
+    params = params or QSRParams()
+    names = [f"cardir={c}" for c in CARDIR_LABELS]
+    names += [f"argd={c}" for c in params.argd_labels]
+    names += [f"mos.{blk}={c}" for blk in ("A", "B") for c in ("m", "s")]
+    names += [f"qtc.{q}={s}" for q in _QTC_SLOTS for s in _SYMBOLS]
+    names += [f"d.cardir={c}" for c in _D_CARDIR]
+    names += [f"d.argd={c}" for c in _D_ARGD]
+    return names
+
+
+def _check_set(feature_set: str) -> str:
+    if feature_set not in FEATURE_SETS:
+        raise InputError(f"unknown feature set {feature_set!r}; expected one of {', '.join(FEATURE_SETS)}")
+    return feature_set
+
+
+def feature_names(feature_set: str = "both", params: QSRParams | None = None) -> list[str]:
+    """Column names of :func:`extract`'s output for ``feature_set`` (length D)."""
+    _check_set(feature_set)
+    names = []
+    if feature_set in ("quant", "both"):
+        names += list(quantitative.NAMES)
+    if feature_set in ("qual", "both"):
+        names += qualitative_names(params)
+    return names
+
+
+def _qualitative(cur, before, has_prev, block_size: float, params: QSRParams, out: np.ndarray) -> None:
+    """Fill ``out`` (Dqual, ..., T), feature axis first, with the one-hot QSR columns."""
+    a, b = cur[..., 0, :2], cur[..., 1, :2]
+    pa, pb = before[..., 0, :2], before[..., 1, :2]
+    known = has_prev > 0
+    off = 0
+
+    def onehot(code, n, mask=None):
+        nonlocal off
+        for k in range(n):
+            hot = code == k
+            out[off + k] = hot if mask is None else hot & mask
+        off += n
+
+    cd, pcd = cardir_index(a, b), cardir_index(pa, pb)
+    onehot(cd, len(CARDIR_LABELS))
+    th = np.asarray(params.argd_values) * block_size
+    dist = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+    pdist = np.hypot(pa[..., 0] - pb[..., 0], pa[..., 1] - pb[..., 1])
+    ai, pai = argd_index(dist, th), argd_index(pdist, th)
+    onehot(ai, len(th))
+    for p, pp in ((a, pa), (b, pb)):
+        static = (np.hypot(p[..., 0] - pp[..., 0], p[..., 1] - pp[..., 1]) <= params.mos).astype(np.int8)
+        onehot(static, 2, known)  # code 0 = m, 1 = s
+    qtc = qtc_pairwise(pa, pb, a, b, params.qtc) + 1  # -1, 0, 1 -> 0, 1, 2
+    for j in range(4):
+        onehot(qtc[..., j], 3, known)
+    step = (cd.astype(np.int16) - pcd) % 8
+    d_cardir = np.select([step == 0, step <= 3, step >= 5], [1, 2, 0], 3)  # ccw same cw other
+    eq = (cd == CARDIR_EQ) | (pcd == CARDIR_EQ)
+    d_cardir = np.where(eq, np.where(cd == pcd, 1, 3), d_cardir).astype(np.int8)
+    onehot(d_cardir, 4, known)
+    onehot((np.sign(ai.astype(np.int16) - pai) + 1).astype(np.int8), 3, known)
+    assert off == len(out), "every qualitative column is written"
+
+
+def _validate(poses, moving, prev):
+    try:
+        poses = np.asarray(poses, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("poses: expected numbers of shape (T, 2, 3) or (N, T, 2, 3)") from None
+    if poses.ndim not in (3, 4) or poses.shape[-2:] != (2, 3):
+        raise InputError(f"poses: expected shape (T, 2, 3) or (N, T, 2, 3), got {poses.shape}")
+    if not np.all(np.isfinite(poses)):
+        raise InputError("poses: contains NaN or infinite values")
+    mov = np.asarray(moving)
+    if mov.dtype.kind not in "iub" or not np.all((mov == 0) | (mov == 1)):
+        raise InputError(f"moving: expected 0 or 1 (per sequence), got {moving!r}")
+    if mov.ndim > 0 and (poses.ndim != 4 or mov.shape != poses.shape[:1]):
+        raise InputError(f"moving: expected an int, or one per sequence of a (N, T, 2, 3) batch; "
+                         f"got shape {mov.shape} for poses {poses.shape}")
+    if prev is not None:
+        prev = np.asarray(prev, dtype=np.float64)
+        want = poses.shape[:-3] + (2, 3)
+        if prev.shape != want:
+            raise InputError(f"prev: expected shape {want} (the frame before poses[..., 0, :, :]), got {prev.shape}")
+        if not np.all(np.isfinite(prev)):
+            raise InputError("prev: contains NaN or infinite values")
+    return poses, mov, prev
+
+
+def _mover_first(poses: np.ndarray, mov: np.ndarray) -> np.ndarray:
+    """Reorder the block axis so the moving block comes first."""
+    if mov.ndim == 0:
+        m = int(mov)
+        return poses[..., [m, 1 - m], :]
+    flip = (mov == 1).reshape((-1,) + (1,) * (poses.ndim - 1))
+    return np.where(flip, poses[..., ::-1, :], poses)
+
+
+def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "both",
+            params: QSRParams | None = None, prev=None) -> np.ndarray:
+    """Per-frame feature vectors.
+
+    Args:
+        poses: (T, 2, 3) or (N, T, 2, 3) poses (x, y, theta) in the table frame.
+        moving: index of the moving block: an int, or (N,) ints for a batch.
+        block_size: block side in metres (argd thresholds are in block sizes).
+        feature_set: ``qual``, ``quant`` or ``both`` (quantitative columns first).
+        params: QSR thresholds; default :class:`QSRParams`.
+        prev: the poses one frame before ``poses[..., 0, :, :]``, (2, 3) or (N, 2, 3), so that
+            ``extract(b, prev=a[-1]) == extract(concat(a, b))[len(a):]`` exactly.
+
+    Returns:
+        float32 (T, D) or (N, T, D), D = ``len(feature_names(feature_set, params))``; all finite.
+
+    Raises:
+        InputError: bad shapes, NaN poses, a moving index other than 0/1, an unknown set.
+    """
+    _check_set(feature_set)
+    params = params or QSRParams()
+    poses, mov, prev = _validate(poses, moving, prev)
+    if not (np.isfinite(block_size) and block_size > 0):
+        raise InputError(f"block_size: expected a positive size in metres, got {block_size!r}")
+    cur = _mover_first(poses, mov)
+    T = cur.shape[-3]
+    first = cur[..., :1, :, :] if prev is None else _mover_first(prev, mov)[..., None, :, :]
+    before = np.concatenate([first, cur[..., :-1, :, :]], axis=-3) if T else cur
+    has_prev = np.ones(cur.shape[:-2], dtype=np.float64)
+    if prev is None and T:
+        has_prev[..., 0] = 0.0
+    nq = len(quantitative.COLUMNS)
+    quant = feature_set in ("quant", "both")
+    dim = len(feature_names(feature_set, params))
+    # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
+    # flattened and processed in cache-sized chunks, each written feature-axis first
+    # (contiguous column writes) and transposed once into the output.
+    lead = cur.shape[:-2]
+    cur, before, has_prev = cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1)
+    out = np.empty((len(cur), dim), dtype=np.float32)
+    for s in range(0, len(cur), _CHUNK_FRAMES):
+        e = min(s + _CHUNK_FRAMES, len(cur))
+        buf = np.empty((dim, e - s), dtype=np.float32)
+        if quant:
+            quantitative.compute(cur[s:e], before[s:e], has_prev[s:e], params.mos, buf)
+        if feature_set in ("qual", "both"):
+            _qualitative(cur[s:e], before[s:e], has_prev[s:e], block_size, params, buf[nq if quant else 0:])
+        out[s:e] = buf.T
+    return out.reshape(lead + (dim,))
+
+
+def extract_demos(demos, feature_set: str = "both", params: QSRParams | None = None,
+                  speed: float | None = None) -> list[np.ndarray]:
+    """Features of each :class:`~lfo.capture.trajectory.Demonstration` (captured or performed).
+
+    Uses ``demo.poses(speed)`` (frames, or the steps interpolated to frames), ``demo.moving`` and
+    ``demo.block_size``; returns one float32 (T_i, D) array per demonstration.
+    """
+    return [extract(d.poses(speed), d.moving, d.block_size, feature_set, params) for d in demos]
