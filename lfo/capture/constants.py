@@ -11,3 +11,6 @@ FPS: int = 30
 #: Default sliding speed (m/s) for turning agent steps into frames when no measured speed is
 #: given; ``lfo.train`` measures the performers' median speed from the captures and uses that.
 DEFAULT_SPEED: float = 0.25
+#: Side of the printed glyph square on each cube face, metres: the median edge length of all
+#: 3-D glyph corners in the six real sessions (44.8 k faces, IQR 0.084-0.091; docs/capture.md).
+GLYPH_SIDE: float = 0.0878

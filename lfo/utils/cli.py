@@ -53,7 +53,9 @@ def run_command(config_name: str, fn: Callable[[DictConfig], int | None], argv: 
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
         cfg = compose_config(config_name, [])
-        print(f"usage: python -m lfo.{config_name} key=value ...\n\ndefaults:\n{OmegaConf.to_yaml(cfg)}")
+        main_spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+        command = main_spec.name.removesuffix(".__main__") if main_spec else f"lfo.{config_name}"
+        print(f"usage: python -m {command} key=value ...\n\ndefaults:\n{OmegaConf.to_yaml(cfg)}")
         return 0
     try:
         cfg = compose_config(config_name, argv)

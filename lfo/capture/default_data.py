@@ -1,0 +1,57 @@
+"""The embedded default data set: synthetic sessions generated once, then reused from a cache.
+
+``python -m lfo.train`` uses it when the user gives no data. It is generated (a few seconds)
+into ``$LFO_CACHE/synthetic-v1-s<seed>`` or, without ``LFO_CACHE``, into
+``~/.cache/lfo/synthetic-v1-s<seed>``: first into a temporary folder beside it, then renamed,
+so an interrupted run never leaves a half-written set and two runs at once agree on one copy.
+Bump :data:`VERSION` when the generator changes what it writes.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from lfo.capture.synth import generate_dataset
+
+VERSION = 1
+#: Performances per action in the default set (one session per action, as the real ones).
+N_PER_ACTION = 20
+COMPLETE_MARKER = "dataset.json"  # written last by generate_dataset
+
+
+def cache_root() -> Path:
+    """``$LFO_CACHE`` if set, else ``~/.cache/lfo``."""
+    env = os.environ.get("LFO_CACHE")
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "lfo"
+
+
+def default_dataset(seed: int = 0) -> Path:
+    """The folder of the default synthetic sessions for ``seed``, generating it if absent.
+
+    Args:
+        seed: generator seed; each seed has its own cached folder.
+
+    Returns:
+        The data set folder (``<Action>/Session1/files.param`` + ``truth.json``, ``markers.json``).
+    """
+    target = cache_root() / f"synthetic-v{VERSION}-s{int(seed)}"
+    if (target / COMPLETE_MARKER).is_file():
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        generate_dataset(tmp, n_per_action=N_PER_ACTION, seed=int(seed))
+        if target.exists() and not (target / COMPLETE_MARKER).is_file():
+            shutil.rmtree(target)  # a stale, incomplete copy (not ours to keep)
+        try:
+            tmp.rename(target)
+        except OSError:
+            if not (target / COMPLETE_MARKER).is_file():  # lost a race to nobody: a real error
+                raise
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return target
