@@ -51,7 +51,7 @@ class ProjectionParams:
     top_weight: float = 2.0  #: weight of a top face against a side face in the fusion
     height_tolerance: float = 0.04  #: metres the glyph centre may sit off its expected height
     outlier_yaw: float = math.radians(15)  #: yaw a face may differ from the temporal reference
-    reference_window: int = 9  #: frames of the rolling median that faces are checked against
+    reference_window: int = 5  #: frames of the rolling median faces are checked against (9 lagged fast slides)
     view_power: float = 2.0  #: faces seen obliquely weigh cos(view angle) ** view_power
 
 

@@ -37,7 +37,7 @@ def test_poses_within_a_centimetre_and_two_degrees(roundtrip):
     s = rt.summary()
     assert s["frames"] > 5000
     assert s["position_mm"]["median"] < 4 and s["position_mm"]["p95"] < 10
-    assert s["position_mm"]["within_10mm"] >= 0.99
+    assert s["position_mm"]["within_10mm"] >= 0.998 and s["position_mm"]["max"] < 20
     assert s["yaw_deg"]["median"] < 1 and s["yaw_deg"]["p95"] < 2
     assert s["yaw_deg"]["within_2deg"] >= 0.99
 
