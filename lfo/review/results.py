@@ -1,0 +1,176 @@
+"""Results of the rating sessions: one computation behind the page, the JSON and the CSV.
+
+``results(store)`` is the single source; ``/results`` renders it, ``/api/results`` returns it,
+``/results/grades.csv`` and ``/results/answers.csv`` export it, and ``/results/confusion.png``
+draws its which-sentence confusion matrix.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections import defaultdict
+
+from fastapi import APIRouter, Request
+from fastapi.responses import HTMLResponse, JSONResponse, Response
+
+from lfo.actions import ACTIONS
+from lfo.evaluate import agreement
+from lfo.review.store import CHOICES, Store
+
+FORMAT = "lfo.review-results/1"
+ANSWER_COLUMNS = ("answer_id", "experiment", "kind", "rater", "clip_a", "clip_b", "grade", "choice", "comment",
+                  "wrong_step", "swapped", "seconds", "source", "created", "action", "agent", "model_version",
+                  "model_version_b", "layout", "progress", "evaluator")
+GRADE_COLUMNS = ("action", "agent", "model_version", "n_clips", "n_grades", "n_raters", "mean_grade", "sd_grade",
+                 "disparity")
+
+
+def results(store: Store) -> dict:
+    """Every statistic of the issue, as plain JSON types."""
+    rows = store.answer_rows()
+    return {"format": FORMAT, "answers": len(rows), "raters": len({r["rater_id"] for r in rows}),
+            "experiments": [{"id": e.id, "name": e.name, "kind": e.kind,
+                             "answers": sum(r["experiment_id"] == e.id for r in rows)} for e in store.experiments()],
+            "grade": _grade(rows), "which": _which(rows), "ab": _ab(rows)}
+
+
+def _grade(rows: list[dict]) -> dict:
+    grades = [dict(r, clip=r["clip_a"]) for r in rows if r["kind"] == "grade" and r["grade"] is not None]
+    by_clip: dict[str, dict] = defaultdict(dict)
+    meta: dict[str, dict] = {}
+    for r in grades:
+        by_clip[r["clip"]][r["rater"]] = r["grade"]
+        meta[r["clip"]] = r
+    clips = sorted(by_clip)
+    mean = [sum(by_clip[c].values()) / len(by_clip[c]) for c in clips]
+    correlation = {
+        "progress": agreement.spearman([meta[c]["progress"] for c in clips], mean),
+        "evaluator": agreement.spearman([meta[c]["evaluator"] for c in clips], mean),
+    }
+    per_action = {}
+    for action in ACTIONS:
+        idx = [i for i, c in enumerate(clips) if meta[c]["action"] == action]
+        if idx:
+            per_action[action] = {
+                "progress": agreement.spearman([meta[clips[i]]["progress"] for i in idx], [mean[i] for i in idx]),
+                "evaluator": agreement.spearman([meta[clips[i]]["evaluator"] for i in idx], [mean[i] for i in idx])}
+    return {"n": len(grades), "groups": agreement.grade_summary(grades),
+            "disparity": agreement.rater_disparity(by_clip),
+            "inter_rater_spearman": agreement.inter_rater_spearman(by_clip),
+            "correlation": correlation, "correlation_per_action": per_action,
+            "wrong_step_marks": sum(r["wrong_step"] is not None for r in grades)}
+
+
+def _which(rows: list[dict]) -> dict:
+    answers = [r for r in rows if r["kind"] == "which" and r["choice"] in CHOICES]
+    truth = [r["action"] for r in answers]
+    chosen = [r["choice"] for r in answers]
+    matrix = agreement.confusion_matrix(truth, chosen, ACTIONS, CHOICES)
+    per_clip: dict[str, list[int]] = defaultdict(lambda: [0] * len(CHOICES))
+    for r in answers:
+        per_clip[r["clip_a"]][CHOICES.index(r["choice"])] += 1
+    per_action = {}
+    for i, action in enumerate(ACTIONS):
+        n = int(matrix[i].sum())
+        per_action[action] = {"n": n, "accuracy": float(matrix[i, i] / n) if n else None}
+    return {"n": len(answers), "true_labels": list(ACTIONS), "answer_labels": list(CHOICES),
+            "matrix": matrix.tolist(), "accuracy": agreement.accuracy(truth, chosen),
+            "accuracy_without_none": agreement.accuracy(truth, chosen, ignore=("none",)),
+            "chance": 1 / len(ACTIONS), "per_action": per_action,
+            "fleiss_kappa": agreement.fleiss_kappa(list(per_clip.values())) if per_clip else None,
+            "clips": len(per_clip)}
+
+
+def _ab(rows: list[dict]) -> list[dict]:
+    """Per experiment and version pair: how often the newer clip (clip_b) was preferred."""
+    groups: dict[tuple, list[dict]] = defaultdict(list)
+    for r in rows:
+        if r["kind"] == "ab" and r["choice"] is not None:
+            groups[(r["experiment"], r["model_version"], r["model_version_b"])].append(r)
+    out = []
+    for (exp, old, new), rs in sorted(groups.items(), key=lambda kv: tuple(str(v) for v in kv[0])):
+        wins = sum(r["choice"] == r["clip_b"] for r in rs)
+        pref = agreement.preference(wins, len(rs))
+        left = sum((r["choice"] == r["clip_b"]) == bool(r["swapped"]) for r in rs)
+        out.append({"experiment": exp, "old": old, "new": new, "n": pref["n"], "new_preferred": wins,
+                    "share_new": pref["share"], "ci95": pref["ci"], "left_chosen": left})
+    return out
+
+
+def answers_csv(store: Store) -> str:
+    """Every answer, one row each (names and comments verbatim, CSV-quoted)."""
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(ANSWER_COLUMNS)
+    for r in store.answer_rows():
+        w.writerow(["" if r[c] is None else r[c] for c in ANSWER_COLUMNS])
+    return buf.getvalue()
+
+
+def grades_csv(summary: dict) -> str:
+    """Mean grade and disparity per action x agent x model version."""
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(GRADE_COLUMNS)
+    for g in summary["grade"]["groups"]:
+        w.writerow(["" if g[c] is None else (round(g[c], 4) if isinstance(g[c], float) else g[c])
+                    for c in GRADE_COLUMNS])
+    return buf.getvalue()
+
+
+def confusion_png(summary: dict) -> bytes:
+    """The which-sentence confusion matrix as a small PNG (rows: true action; columns: answer)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    which = summary["which"]
+    m = which["matrix"]
+    fig = Figure(figsize=(5.2, 3.8), dpi=90)
+    ax = fig.add_subplot()
+    ax.imshow(m, cmap="Blues", vmin=0, vmax=max(1, max(max(row) for row in m)))
+    ax.set_xticks(range(len(which["answer_labels"])), which["answer_labels"], rotation=30, ha="right")
+    ax.set_yticks(range(len(which["true_labels"])), which["true_labels"])
+    ax.set_xlabel("answered")
+    ax.set_ylabel("shown (true action)")
+    top = max(1, max(max(row) for row in m))
+    for i, row in enumerate(m):
+        for j, v in enumerate(row):
+            ax.text(j, i, str(v), ha="center", va="center", color="white" if v > top / 2 else "black")
+    acc = which["accuracy"]
+    ax.set_title(f"Which sentence: n={which['n']}" + ("" if acc is None else f", accuracy {acc:.2f}"))
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
+
+
+def router(store: Store, templates) -> APIRouter:
+    """The results routes, bound to ``store``."""
+    r = APIRouter()
+
+    @r.get("/results", response_class=HTMLResponse)
+    def results_page(request: Request):
+        return templates.TemplateResponse(request, "results.html", {"r": results(store), "actions": ACTIONS})
+
+    @r.get("/api/results")
+    def results_json():
+        return JSONResponse(results(store))
+
+    @r.get("/results/answers.csv")
+    def answers_export():
+        return Response(answers_csv(store), media_type="text/csv; charset=utf-8",
+                        headers={"Content-Disposition": 'attachment; filename="answers.csv"'})
+
+    @r.get("/results/grades.csv")
+    def grades_export():
+        return Response(grades_csv(results(store)), media_type="text/csv; charset=utf-8",
+                        headers={"Content-Disposition": 'attachment; filename="grades.csv"'})
+
+    @r.get("/results/confusion.png")
+    def confusion():
+        return Response(confusion_png(results(store)), media_type="image/png")
+
+    return r
