@@ -52,7 +52,10 @@ def run_command(config_name: str, fn: Callable[[DictConfig], int | None], argv: 
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
-        cfg = compose_config(config_name, [])
+        try:
+            cfg = compose_config(config_name, [a for a in argv if "=" in a])
+        except InputError:  # a mandatory choice (task: ???) not given: show the raw file
+            cfg = OmegaConf.load(CONFIG_DIR / f"{config_name}.yaml")
         main_spec = getattr(sys.modules.get("__main__"), "__spec__", None)
         command = main_spec.name.removesuffix(".__main__") if main_spec else f"lfo.{config_name}"
         print(f"usage: python -m {command} key=value ...\n\ndefaults:\n{OmegaConf.to_yaml(cfg)}")
