@@ -1,0 +1,47 @@
+"""``python -m lfo.classify trajectories=FILE [artifacts=DIR]``: which action each trajectory shows.
+
+Prints (or writes to ``out``) ``{"format": "lfo.classes/1", "classes": [...], "predictions":
+[{"index", "action", "probabilities": {class: p}}]}`` with classes = the five actions + "none".
+Captured (frames) and performed (steps) trajectories are both accepted.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from lfo.capture.trajectory import load_trajectories
+from lfo.models.classifier import ActionClassifier
+from lfo.models.cli_support import canonical_task_argv, model_folder, task_action, user_path
+from lfo.utils import atomic
+from lfo.utils.cli import fail, run_command
+from lfo.utils.errors import InputError
+
+FORMAT = "lfo.classes/1"
+
+
+def main(cfg) -> int:
+    demos = load_trajectories(user_path(cfg.trajectories))
+    if not demos:
+        raise InputError("no trajectories in the file", user_path(cfg.trajectories))
+    clf = ActionClassifier.load(model_folder("classifier", task_action(cfg), cfg.get("artifacts"), cfg.get("model")))
+    proba = clf.predict_proba(demos)
+    preds = [{"index": i, "action": clf.classes[int(p.argmax())],
+              "probabilities": {c: round(float(v), 6) for c, v in zip(clf.classes, p)}} for i, p in enumerate(proba)]
+    result = {"format": FORMAT, "classes": list(clf.classes), "model_version": clf.version, "predictions": preds}
+    if cfg.get("out"):
+        atomic.write_json(user_path(cfg.out), result, indent=None)
+    else:
+        print(json.dumps(result))
+    return 0
+
+
+def _argv() -> list[str]:
+    try:
+        return canonical_task_argv(sys.argv[1:])
+    except InputError as exc:
+        fail(str(exc))
+
+
+if __name__ == "__main__":
+    raise SystemExit(run_command("classify", main, _argv()))

@@ -1,0 +1,144 @@
+"""Action classifier: which of the five actions (or "none of these") a trajectory shows.
+
+The same feature encoding as the progress model, one LSTM layer over the whole sequence and a
+linear layer on its last state -> 6 logits (``CLASSES`` = ACTIONS + ("none",)). "none" is
+learned from idle stretches (before and after a demonstration's span, and its first 10%), so an
+untouched or barely started trajectory is not forced into an action.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from lfo.actions import ACTIONS
+from lfo.capture.constants import DEFAULT_SPEED, FPS
+from lfo.capture.trajectory import Demonstration
+from lfo.models import persistence
+from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo
+from lfo.models.encoding import FeatureEncoder
+from lfo.models.progress import featurize
+from lfo.models.training import Batch, fit
+from lfo.utils.errors import InputError
+
+FORMAT = "lfo.classifier/1"
+HYPER = {"hidden": 32, "layers": 1}
+
+
+class ClassifierNet(nn.Module):
+    """LSTM over frames -> per-frame logits (B, T, 6); a trajectory's class is its last frame's."""
+
+    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1, n_classes: int = len(CLASSES)):
+        super().__init__()
+        self.lstm = nn.LSTM(n_in, hidden, num_layers=layers, batch_first=True)
+        self.head = nn.Linear(hidden, n_classes)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y, _ = self.lstm(x)
+        return self.head(y)
+
+    def last(self, x: torch.Tensor, length: torch.Tensor) -> torch.Tensor:
+        """Logits at each sequence's last valid frame (B, 6)."""
+        return self(x)[torch.arange(len(x)), (length - 1).clamp(min=0)]
+
+
+def classifier_loss(net: nn.Module, b: Batch) -> torch.Tensor:
+    """Per-frame cross-entropy against :func:`frame_labels` (dense supervision generalises far
+    better than one label per sequence, which the LSTM memorises), per-sequence mean."""
+    logits = net(b.x)
+    cls, w = b.frame_class, b.frame_weight * b.mask
+    ce = nn.functional.cross_entropy(logits.reshape(-1, logits.shape[-1]), cls.reshape(-1), reduction="none")
+    ce = (ce.reshape(cls.shape) * w).sum(1) / w.sum(1).clamp(min=1)
+    return ce.mean()
+
+
+class ActionClassifier:
+    """A trained classifier; ``predict_proba(demos) -> (N, 6)`` over ``CLASSES``."""
+
+    def __init__(self, net: ClassifierNet, encoder: FeatureEncoder, version: str = "v1", speed: float = DEFAULT_SPEED,
+                 hyper: dict | None = None, info: dict | None = None):
+        self.net = net.eval()
+        self.encoder = encoder
+        self.version = version
+        self.speed = float(speed)
+        self.hyper = {**HYPER, **(hyper or {})}
+        self.info = dict(info or {})
+        self.classes = CLASSES
+
+    @property
+    def block_size(self) -> float:
+        return self.encoder.block_size
+
+    def predict_proba(self, demos: list[Demonstration]) -> np.ndarray:
+        """Class probabilities (N, 6) over ACTIONS + ("none",)."""
+        out = np.zeros((len(demos), len(CLASSES)))
+        with torch.inference_mode():
+            for i, d in enumerate(demos):
+                poses = demo_poses(d, self.speed, f"trajectory {i}")
+                x = torch.from_numpy(self.encoder.encode(poses[None], d.moving))
+                out[i] = torch.softmax(self.net(x)[0, -1], -1).numpy()
+        return out
+
+    def predict(self, demos: list[Demonstration]) -> list[str]:
+        """The most probable class name per demonstration."""
+        return [CLASSES[k] for k in self.predict_proba(demos).argmax(1)]
+
+    def to_config(self) -> dict:
+        return {"format": FORMAT, "version": self.version, "classes": list(CLASSES),
+                "feature_set": self.encoder.feature_set, "features": self.encoder.to_json(),
+                "hyper": self.hyper, "speed": self.speed, "fps": FPS, "block_size": self.block_size, "info": self.info}
+
+    def save(self, folder: str | os.PathLike) -> Path:
+        return persistence.save_model(folder, self.net.state_dict(), self.to_config())
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike) -> "ActionClassifier":
+        state, cfg = persistence.load_model(folder, FORMAT)
+        if list(cfg.get("classes", [])) != list(CLASSES):
+            raise InputError(f"classes {cfg.get('classes')} differ from this lfo's {list(CLASSES)}", folder)
+        try:
+            enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
+        except KeyError as exc:
+            raise InputError(f"model.json lacks {exc}", folder) from None
+        hyper = {**HYPER, **cfg.get("hyper", {})}
+        net = ClassifierNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+        persistence.load_state_checked(net, state, folder)
+        return cls(net, enc, cfg.get("version", "v1"), cfg.get("speed", DEFAULT_SPEED), hyper, cfg.get("info"))
+
+
+def confusion_matrix(true: list[int] | np.ndarray, pred: list[int] | np.ndarray, n: int = len(CLASSES)) -> np.ndarray:
+    """Counts (n, n): rows true class, columns predicted class."""
+    m = np.zeros((n, n), dtype=int)
+    for t, p in zip(true, pred):
+        m[int(t), int(p)] += 1
+    return m
+
+
+def train_classifier(demos: list[Demonstration], feature_set: str = "both", hyper: dict | None = None,
+                     train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
+                     val_fraction: float = 0.15, log_dir: str | None = None, params: dict | None = None,
+                     progress_bar: bool = True) -> tuple[ActionClassifier, dict]:
+    """Train the 6-way classifier on ``demos`` (those with a known action); return (model, history)."""
+    known = [d for d in demos if d.action in ACTIONS]
+    if len({d.action for d in known}) < 2:
+        raise InputError(f"the classifier needs demonstrations of at least two actions, got {sorted({d.action for d in known})}")
+    hyper = {**HYPER, **(hyper or {})}
+    rng = np.random.default_rng(seed)
+    tr_idx, va_idx = split_by_demo(known, val_fraction, seed + 2)
+    train = classifier_sequences([known[i] for i in tr_idx], rng, data_cfg or {})
+    train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
+    val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg or {})
+    enc = FeatureEncoder(feature_set, params)
+    enc.fit([enc.raw(s.poses, s.moving) for s in train])
+    featurize(train, enc)
+    featurize(val, enc)
+    torch.manual_seed(seed)
+    net = ClassifierNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+    hist = fit(net, train, val, classifier_loss, train_cfg, seed, log_dir, desc="classifier", progress_bar=progress_bar)
+    speeds = [s for s in (mean_speed(d) for d in known) if s > 0]
+    info = {"seed": seed, "train_demos": len(tr_idx), "val_demos": len(va_idx), "epochs": hist["epochs"]}
+    return ActionClassifier(net, enc, "v1", float(np.median(speeds)) if speeds else DEFAULT_SPEED, hyper, info), hist

@@ -1,0 +1,320 @@
+"""Training sequences for the progress model and the classifier, built from demonstrations.
+
+Why full sequences, not windows: the progress model is a causal LSTM over the whole prefix (the
+agents feed it a start pose and then extend it move by move), so each training item is one
+whole (possibly transformed) demonstration with a per-frame target. A causal model's output at
+frame ``k`` *is* its score of the demonstration truncated at ``k``, so truncation is covered by
+the per-frame targets; "truncated, then idle" is added explicitly (``stopped``).
+
+Targets (the ramp): 0 before the annotated span starts, rising linearly to 1 at the span's end,
+staying 1 after it (the action has been performed and stays performed while nothing moves).
+
+Negatives, so that a trajectory that does not perform the action never reaches high progress:
+
+- ``other``: the other actions' demonstrations, each with its own mover/static pair (the one
+  its sentence names); target 0 on every frame: the label says the person did not perform it.
+  But their *early* frames often do resemble the action (every "past", "next to" and "around"
+  starts by approaching, which is what "closer" looks like half-way), so the loss weight of
+  those frames rises with the other action's own ramp: ``other_floor`` (0.1) before its span,
+  1 from its end on. The decisive frames -- where the other action is complete and the final
+  progress is read -- count fully.
+- ``reversed``: the demonstration played backwards; target 0 -- for the actions whose reversal
+  is another action (closer <-> away, next to -> away). For ``past`` and ``around`` the reversal
+  of a performance *is* a performance (passing or circling the other way; the real captures
+  hold both senses), so there the reversed copy is a positive with the mirrored span
+  (``reversed: auto``, the default; ``true``/``false`` force negatives / leave them out).
+- ``wrong_direction``: the mover's displacement mirrored about its start (it moves the opposite
+  way); target 0.
+- ``stopped``: the demonstration cut inside the span (between 15% and ``stopped_max`` = 60%
+  of it) and then held still to its original length plus a random extra; target = the ramp up
+  to the cut, then the progress at the cut. Cuts later than 60% are left out on purpose: for
+  closer/away a performance stopped at 80% is geometrically a complete, shorter performance,
+  and teaching it to end at 0.8 only pulls every real ending below 0.8.
+
+Augmentations of own-action demonstrations (target follows the frames they came from):
+``warp<f>`` (resampled in time by factor f, as a faster or slower performer) and ``sparse``
+(key poses every 8-25 frames turned into straight agent-style steps and re-interpolated with
+:func:`lfo.capture.trajectory.interpolate_steps`, so dense captures and sparse agent steps are
+scored alike).
+
+Splits are always by demonstration (:func:`split_by_demo`), never by window or frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lfo.actions import ACTIONS
+from lfo.capture.trajectory import Demonstration, Step, interpolate_steps
+from lfo.utils.errors import InputError
+
+#: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
+REVERSIBLE: tuple[str, ...] = ("past", "around")
+
+#: Classifier classes: the five actions, then "none of these".
+CLASSES: tuple[str, ...] = ACTIONS + ("none",)
+NONE = len(ACTIONS)
+
+
+@dataclass
+class Sequence:
+    """One training item: dense poses, who moves, a per-frame target, and where it came from."""
+
+    poses: np.ndarray  # (T, 2, 3)
+    moving: int
+    target: np.ndarray  # (T,) float32 progress target in [0, 1]
+    kind: str  # own | other | reversed | wrong_direction | stopped | warp<f> | sparse | none-*
+    demo: int  # index of the source demonstration in the list it was built from
+    label: int = NONE  # class index in CLASSES (classifier)
+    weight: float = 1.0
+    frame_weight: np.ndarray | None = None  # (T,) per-frame loss weight of the progress target; None = 1
+    features: np.ndarray | None = field(default=None, repr=False)  # (T, D), filled by the trainer
+
+
+def check_poses(poses: np.ndarray, where: str = "trajectory") -> np.ndarray:
+    """Return ``poses`` as float (T, 2, 3) or raise InputError on empty, NaN or a wrong shape."""
+    arr = np.asarray(poses, dtype=float)
+    if arr.ndim != 3 or arr.shape[1:] != (2, 3):
+        raise InputError(f"{where}: expected poses of shape (T, 2, 3), got {arr.shape}")
+    if len(arr) == 0:
+        raise InputError(f"{where}: empty trajectory (no frames and no steps)")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.argwhere(~np.isfinite(arr))[0][0])
+        raise InputError(f"{where}: NaN or infinite pose at frame {bad}")
+    return arr
+
+
+def demo_poses(demo: Demonstration, speed: float, where: str = "trajectory") -> np.ndarray:
+    """Checked dense poses of a demonstration (frames, or steps interpolated at ``speed``).
+
+    A demonstration with neither frames nor steps is an empty trajectory: InputError.
+    """
+    if (demo.frames is None or not len(demo.frames)) and not demo.steps:
+        raise InputError(f"{where}: empty trajectory (no frames and no steps)")
+    return check_poses(demo.poses(speed=speed), where)
+
+
+def span_frames(demo: Demonstration) -> tuple[int, int]:
+    """The annotated span as frame indices into ``demo.poses()`` (the whole demo if unannotated)."""
+    n = len(demo.poses())
+    src = demo.source or {}
+    if "span" in src and src["span"] is not None:
+        s0, s1 = (int(v) for v in src["span"])
+        f0 = int(src.get("frame0", s0))
+        a, b = s0 - f0, s1 - f0
+    else:
+        a, b = 0, n - 1
+    a = min(max(a, 0), n - 1)
+    b = min(max(b, a), n - 1)
+    return a, b
+
+
+def ramp(n: int, s0: int, s1: int) -> np.ndarray:
+    """0 up to ``s0``, linear to 1 at ``s1``, 1 after; float32 (n,)."""
+    t = np.arange(n, dtype=float)
+    return np.clip((t - s0) / max(s1 - s0, 1), 0.0, 1.0).astype(np.float32)
+
+
+def split_by_demo(demos: list[Demonstration], test_fraction: float, seed: int) -> tuple[list[int], list[int]]:
+    """Indices (train, test), stratified by action, whole demonstrations only.
+
+    Every action with at least two demonstrations keeps at least one on each side.
+    """
+    rng = np.random.default_rng(seed)
+    train, test = [], []
+    by_action: dict[str | None, list[int]] = {}
+    for i, d in enumerate(demos):
+        by_action.setdefault(d.action, []).append(i)
+    for action in sorted(by_action, key=str):
+        idx = np.array(by_action[action])
+        rng.shuffle(idx)
+        k = int(round(test_fraction * len(idx)))
+        if len(idx) >= 2:
+            k = min(max(k, 1), len(idx) - 1)
+        else:
+            k = 0
+        test.extend(idx[:k].tolist())
+        train.extend(idx[k:].tolist())
+    return sorted(train), sorted(test)
+
+
+def mean_speed(demo: Demonstration) -> float:
+    """Mean speed (m/s) of the mover over the annotated span."""
+    poses = demo.poses()
+    s0, s1 = span_frames(demo)
+    xy = poses[s0 : s1 + 1, demo.moving, :2]
+    if len(xy) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum() / ((len(xy) - 1) / demo.fps))
+
+
+def time_warp(poses: np.ndarray, factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """Resample poses as if performed ``factor`` times faster; return (poses, source frame times)."""
+    n = len(poses)
+    m = max(2, int(round((n - 1) / factor)) + 1)
+    src = np.linspace(0.0, n - 1, m)
+    theta = np.unwrap(poses[..., 2], axis=0, period=math.pi / 2)
+    out = np.empty((m, 2, 3))
+    for b in range(2):
+        for k, series in enumerate((poses[:, b, 0], poses[:, b, 1], theta[:, b])):
+            out[:, b, k] = np.interp(src, np.arange(n), series)
+    return out, src
+
+
+def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed: float, fps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Key poses every ``every`` frames of the span as agent steps, re-interpolated at ``speed``.
+
+    Returns (dense poses of the steps, the source frame time of every new frame).
+    """
+    keys = list(range(s0, s1 + 1, max(1, every)))
+    if keys[-1] != s1:
+        keys.append(s1)
+    start = poses[s0].copy()
+    steps = [Step(moving, tuple(poses[k, moving].tolist())) for k in keys[1:]]
+    dense = interpolate_steps(start, steps, fps=fps, speed=max(speed, 1e-3))
+    # Frame ends of each step (interpolate_steps adds n frames per step) -> source times.
+    ends, t, cur = [0], 0, start[moving].copy()
+    for st in steps:
+        d = float(np.hypot(*(np.asarray(st.to[:2]) - cur[:2])))
+        t += max(1, int(math.ceil(d / max(speed, 1e-3) * fps)))
+        ends.append(t)
+        cur = np.asarray(st.to)
+    src = np.interp(np.arange(len(dense)), ends, keys)
+    return dense, src
+
+
+def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator, cfg: dict) -> list[Sequence]:
+    """Positives, augmentations and negatives for the progress model of ``action`` (see module doc).
+
+    ``cfg`` keys (all optional): ``warps`` (list of time factors, default [0.6, 1.6]),
+    ``sparse`` (copies per demo, 1), ``stopped`` (copies, 2), ``stopped_max`` (0.6), ``reversed`` ("auto", True, False),
+    ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
+    ``other_reversed`` (bool, False).
+    """
+    out: list[Sequence] = []
+    for i, d in enumerate(demos):
+        poses = d.poses()
+        n = len(poses)
+        s0, s1 = span_frames(d)
+        if d.action != action:
+            if cfg.get("other", True):
+                w = float(cfg.get("other_weight", 1.0))
+                floor = float(cfg.get("other_floor", 0.1))
+                fw = (floor + (1 - floor) * ramp(n, s0, s1)).astype(np.float32)
+                out.append(Sequence(poses, d.moving, np.zeros(n, np.float32), "other", i, weight=w, frame_weight=fw))
+                if cfg.get("other_reversed", False):
+                    out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "other_reversed", i, weight=w))
+            continue
+        target = ramp(n, s0, s1)
+        out.append(Sequence(poses, d.moving, target, "own", i))
+        for f in cfg.get("warps", [0.6, 1.6]):
+            wp, src = time_warp(poses, float(f))
+            out.append(Sequence(wp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), f"warp{f}", i))
+        speed = mean_speed(d)
+        for _ in range(int(cfg.get("sparse", 1))):
+            if s1 - s0 < 4 or speed <= 0:
+                break
+            sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
+            out.append(Sequence(sp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), "sparse", i))
+        for _ in range(int(cfg.get("stopped", 2))):
+            if s1 - s0 < 4:
+                break
+            k = int(rng.integers(s0 + 0.15 * (s1 - s0), s0 + float(cfg.get("stopped_max", 0.6)) * (s1 - s0) + 1))
+            extra = int(rng.integers(0, 60))
+            held = np.concatenate([poses[: k + 1], np.repeat(poses[k : k + 1], n - k - 1 + extra, axis=0)])
+            tgt = np.concatenate([target[: k + 1], np.full(len(held) - k - 1, target[k], np.float32)])
+            out.append(Sequence(held, d.moving, tgt, "stopped", i))
+        rev = cfg.get("reversed", "auto")
+        if rev == "auto" and action in REVERSIBLE:
+            out.append(Sequence(poses[::-1].copy(), d.moving, ramp(n, n - 1 - s1, n - 1 - s0), "reversed_positive", i))
+        elif rev:
+            out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "reversed", i))
+        if cfg.get("wrong_direction", True):
+            wrong = poses.copy()
+            wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
+            out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
+    return out
+
+
+def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, cfg: dict) -> list[Sequence]:
+    """Labelled sequences for the 6-way classifier.
+
+    Each demonstration (plus its time warps and a sparse copy) carries its action as ``label``
+    and the ramp as ``target``; the classifier is supervised at every frame from it (see
+    :func:`frame_labels`): "none" before the span, the action once 60% of the span is done,
+    no label in between (too early to tell). Extra "none" examples: the idle start of each
+    demonstration plus the first 10% of its span. Demonstrations without a known action are
+    skipped.
+    """
+    out: list[Sequence] = []
+    for i, d in enumerate(demos):
+        if d.action not in ACTIONS:
+            continue
+        label = ACTIONS.index(d.action)
+        poses = d.poses()
+        n = len(poses)
+        s0, s1 = span_frames(d)
+        target = ramp(n, s0, s1)
+        out.append(Sequence(poses, d.moving, target, "own", i, label))
+        for f in cfg.get("warps", [0.6, 1.6]):
+            wp, src = time_warp(poses, float(f))
+            out.append(Sequence(wp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), f"warp{f}", i, label))
+        speed = mean_speed(d)
+        if cfg.get("sparse", 1) and s1 - s0 >= 4 and speed > 0:
+            sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
+            out.append(Sequence(sp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), "sparse", i, label))
+        if cfg.get("none", True):
+            early = s0 + max(1, int(0.1 * (s1 - s0)))
+            seg = poses[: early + 1]
+            if len(seg) >= 5:
+                out.append(Sequence(seg.copy(), d.moving, np.zeros(len(seg), np.float32), "none-before", i, NONE))
+    return out
+
+
+#: Fraction of the span after which a frame is labelled with the action (before: unlabelled).
+DECIDED = 0.6
+
+
+def frame_labels(target: np.ndarray, label: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-frame class and weight from a ramp: none (before the span), -- (unlabelled), action."""
+    cls = np.where(target >= DECIDED, label, NONE)
+    weight = ((target <= 0) | (target >= DECIDED)).astype(np.float32)
+    if label == NONE:
+        cls, weight = np.full(len(target), NONE), np.ones(len(target), np.float32)
+    return cls, weight
+
+
+def rigid_transform(poses: np.ndarray, angle: float, shift: np.ndarray, mirror: bool, centre: np.ndarray) -> np.ndarray:
+    """The whole scene rotated by ``angle`` about ``centre``, optionally mirrored, then shifted."""
+    out = poses.copy()
+    xy = poses[..., :2] - centre
+    theta = poses[..., 2]
+    if mirror:  # reflect across the x axis through the centre
+        xy = xy * np.array([1.0, -1.0])
+        theta = -theta
+    c, s = math.cos(angle), math.sin(angle)
+    out[..., 0] = c * xy[..., 0] - s * xy[..., 1] + centre[0] + shift[0]
+    out[..., 1] = s * xy[..., 0] + c * xy[..., 1] + centre[1] + shift[1]
+    out[..., 2] = theta + angle
+    return out
+
+
+def rigid_copies(seqs: list[Sequence], k: int, rng: np.random.Generator, max_shift: float = 0.2) -> list[Sequence]:
+    """``k`` copies of every sequence with the scene rotated (any angle, about the static block's
+    first position), mirrored (half of them) and shifted by up to ``max_shift`` m.
+
+    Why: the five actions are relations between the blocks, invariant to moving the whole
+    scene; without this the networks memorise where on the table each demonstration happened.
+    Targets and labels are unchanged (a mirrored "around" still goes around).
+    """
+    out = []
+    for s in seqs:
+        centre = s.poses[0, 1 - s.moving, :2]
+        for _ in range(k):
+            p = rigid_transform(s.poses, rng.uniform(-math.pi, math.pi), rng.uniform(-max_shift, max_shift, 2),
+                                bool(rng.integers(2)), centre)
+            out.append(Sequence(p, s.moving, s.target, s.kind + "+rigid", s.demo, s.label, s.weight, s.frame_weight))
+    return out

@@ -1,0 +1,262 @@
+"""The progress function f(S, i, action) in [0, 1]: a small causal LSTM over the feature sequence.
+
+Design (why):
+
+- One LSTM layer (hidden 64 by default) over the *whole prefix*, frame by frame at the capture
+  rate, with a sigmoid output per frame. Causal, so the value at frame i depends only on frames
+  0..i, and an agent can score a continuation from the LSTM state at the end of the prefix
+  (:meth:`ProgressModel.begin` / :meth:`ProgressModel.extend`) instead of re-running the prefix.
+- Progress is **not** monotone-ised: undoing an action (sliding back) must lower the value,
+  otherwise a reward of "progress gain" could never punish it. The final progress of a
+  trajectory is the value at its last frame.
+- Trained with negatives (:mod:`lfo.models.datasets`), so a trajectory that does not perform
+  the action does not reach high progress.
+- Performed trajectories (``steps`` only) are scored on :meth:`Demonstration.poses`
+  interpolated at ``speed`` (the performers' median speed measured at training, stored in the
+  model), the same frames a camera would have seen; dense captures are scored as they are.
+- Features come from :mod:`lfo.features` through :class:`lfo.models.encoding.FeatureEncoder`
+  with the block size saved in the model (the same for every scorer: dense, sparse, batched).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from lfo.actions import parse_action
+from lfo.capture.constants import DEFAULT_SPEED, FPS
+from lfo.capture.trajectory import Demonstration
+from lfo.models import persistence
+from lfo.models.datasets import Sequence, check_poses, demo_poses, mean_speed, progress_sequences, rigid_copies, split_by_demo
+from lfo.models.encoding import FeatureEncoder
+from lfo.models.training import Batch, fit
+from lfo.utils.errors import InputError
+
+FORMAT = "lfo.progress/1"
+
+#: Hyper-parameters and their defaults (tasks/model/lstm.yaml documents each).
+HYPER = {"hidden": 64, "layers": 1}
+
+
+class ProgressNet(nn.Module):
+    """LSTM -> linear -> logit per frame."""
+
+    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1):
+        super().__init__()
+        self.lstm = nn.LSTM(n_in, hidden, num_layers=layers, batch_first=True)
+        self.head = nn.Linear(hidden, 1)
+
+    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False):
+        y, hc = self.lstm(x, hc)
+        if last_only:
+            y = y[:, -1:]
+        return self.head(y).squeeze(-1), hc
+
+
+@dataclass
+class ProgressState:
+    """LSTM state after a prefix, for ``n`` trajectories at once (``n`` = 1 after ``begin``).
+
+    ``h``/``c``: (layers, n, hidden); ``last``: (n, 2, 3) the last pose frame (the ``prev`` of a
+    continuation's features); ``progress``: (n,) the value at that frame; ``frames``: frames seen.
+    """
+
+    h: torch.Tensor
+    c: torch.Tensor
+    last: np.ndarray
+    moving: int
+    progress: np.ndarray
+    frames: int
+
+    def __len__(self) -> int:
+        return int(self.h.shape[1])
+
+    def select(self, i: int) -> "ProgressState":
+        """The state of trajectory ``i`` alone."""
+        return ProgressState(self.h[:, i : i + 1].clone(), self.c[:, i : i + 1].clone(), self.last[i : i + 1].copy(),
+                             self.moving, self.progress[i : i + 1].copy(), self.frames)
+
+
+class ProgressModel:
+    """A trained progress function for one action. See the module docstring for the design.
+
+    Attributes:
+        action: the canonical action name.
+        version: ``"v1"``, ``"v2"``, ... (updates make new versions).
+        block_size: block side (m) the features use.
+        speed: m/s used to turn agent steps into frames.
+    """
+
+    def __init__(self, net: ProgressNet, encoder: FeatureEncoder, action: str, version: str = "v1",
+                 speed: float = DEFAULT_SPEED, fps: float = FPS, hyper: dict | None = None, info: dict | None = None):
+        self.net = net.eval()
+        self.encoder = encoder
+        self.action = parse_action(action)
+        self.version = version
+        self.speed = float(speed)
+        self.fps = float(fps)
+        self.hyper = {**HYPER, **(hyper or {})}
+        self.info = dict(info or {})
+
+    @property
+    def block_size(self) -> float:
+        return self.encoder.block_size
+
+    @property
+    def feature_set(self) -> str:
+        return self.encoder.feature_set
+
+    # ---------------------------------------------------------------- scoring
+    def _run(self, feats: np.ndarray, hc=None, last_only: bool = False):
+        with torch.inference_mode():
+            logit, hc = self.net(torch.from_numpy(np.ascontiguousarray(feats, dtype=np.float32)), hc, last_only)
+            return torch.sigmoid(logit).numpy(), hc
+
+    def score_poses(self, poses: np.ndarray, moving: int) -> np.ndarray:
+        """Per-frame progress for a batch ``(N, T, 2, 3)`` -> ``(N, T)`` (or ``(T, 2, 3)`` -> ``(T,)``)."""
+        arr = np.asarray(poses, dtype=float)
+        single = arr.ndim == 3
+        if single:
+            arr = arr[None]
+        if arr.ndim != 4 or arr.shape[2:] != (2, 3):
+            raise InputError(f"poses: expected shape (N, T, 2, 3) or (T, 2, 3), got {np.shape(poses)}")
+        if arr.shape[1] == 0:
+            raise InputError("poses: empty trajectory (no frames)")
+        if not np.all(np.isfinite(arr)):
+            n, t = np.argwhere(~np.isfinite(arr))[0][:2]
+            raise InputError(f"poses[{n}]: NaN or infinite pose at frame {t}")
+        _check_moving(moving)
+        p, _ = self._run(self.encoder.encode(arr, moving))
+        return p[0] if single else p
+
+    def progress(self, demos: list[Demonstration]) -> list[np.ndarray]:
+        """Per-frame progress (T,) of each demonstration (captured frames, or interpolated steps)."""
+        out = []
+        for i, d in enumerate(demos):
+            poses = demo_poses(d, self.speed, f"trajectory {i}")
+            p, _ = self._run(self.encoder.encode(poses[None], d.moving))
+            out.append(p[0])
+        return out
+
+    def final_progress(self, demos: list[Demonstration]) -> np.ndarray:
+        """Progress after the last frame of each demonstration, (N,)."""
+        return np.array([p[-1] for p in self.progress(demos)], dtype=float)
+
+    def begin(self, poses: np.ndarray, moving: int) -> ProgressState:
+        """Run the prefix ``poses`` (T, 2, 3), T >= 1; return the state to extend from."""
+        arr = check_poses(poses, "begin poses")
+        _check_moving(moving)
+        p, (h, c) = self._run(self.encoder.encode(arr[None], moving))
+        return ProgressState(h, c, arr[-1:].copy(), moving, p[:, -1].astype(float), len(arr))
+
+    def extend(self, state: ProgressState, segs: np.ndarray) -> tuple[np.ndarray, ProgressState]:
+        """Score ``N`` continuations ``segs`` (N, t, 2, 3) of ``state`` (one prefix, or N prefixes).
+
+        Returns (progress at each continuation's last frame (N,), the N new states). Equals
+        scoring the concatenated sequences with :meth:`score_poses` (up to float rounding).
+        """
+        segs = np.asarray(segs, dtype=float)
+        if segs.ndim == 3:
+            segs = segs[None]
+        if segs.ndim != 4 or segs.shape[2:] != (2, 3) or segs.shape[1] == 0:
+            raise InputError(f"segs: expected shape (N, t>=1, 2, 3), got {segs.shape}")
+        if not np.all(np.isfinite(segs)):
+            raise InputError("segs: NaN or infinite pose")
+        n = len(segs)
+        if len(state) not in (1, n):
+            raise InputError(f"extend: state holds {len(state)} prefixes, segs {n} continuations")
+        prev = np.broadcast_to(state.last, (n, 2, 3)) if len(state) == 1 else state.last
+        h, c = state.h, state.c
+        if len(state) == 1 and n > 1:
+            h, c = h.expand(-1, n, -1).contiguous(), c.expand(-1, n, -1).contiguous()
+        feats = self.encoder.encode(segs, state.moving, prev=np.ascontiguousarray(prev))
+        p, (h2, c2) = self._run(feats, (h, c), last_only=True)
+        end = p[:, -1].astype(float)
+        return end, ProgressState(h2, c2, segs[:, -1].copy(), state.moving, end, state.frames + segs.shape[1])
+
+    # ------------------------------------------------------------ persistence
+    def to_config(self) -> dict:
+        return {
+            "format": FORMAT, "version": self.version, "action": self.action,
+            "feature_set": self.encoder.feature_set, "features": self.encoder.to_json(),
+            "hyper": self.hyper, "speed": self.speed, "fps": self.fps, "block_size": self.block_size,
+            "info": self.info,
+        }
+
+    def save(self, folder: str | os.PathLike) -> Path:
+        """Write ``model.pt`` + ``model.json`` into ``folder`` (atomically)."""
+        return persistence.save_model(folder, self.net.state_dict(), self.to_config())
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike) -> "ProgressModel":
+        """Load a model folder; InputError says what mismatched (format, feature layout, tensors)."""
+        state, cfg = persistence.load_model(folder, FORMAT)
+        try:
+            enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
+            hyper = {**HYPER, **cfg.get("hyper", {})}
+            net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+            action = cfg["action"]
+        except KeyError as exc:
+            raise InputError(f"model.json lacks {exc}", folder) from None
+        persistence.load_state_checked(net, state, folder)
+        return cls(net, enc, action, cfg.get("version", "v1"), cfg.get("speed", DEFAULT_SPEED),
+                   cfg.get("fps", FPS), hyper, cfg.get("info"))
+
+
+def _check_moving(moving) -> None:
+    if moving not in (0, 1):
+        raise InputError(f"moving: {moving!r} is not 0 or 1")
+
+
+def progress_loss(net: nn.Module, b: Batch) -> torch.Tensor:
+    """Per-sequence weighted mean of BCE against the ramp target (per-frame weights), weighted per sequence."""
+    logit, _ = net(b.x)
+    w = b.mask * b.progress_weight
+    bce = nn.functional.binary_cross_entropy_with_logits(logit, b.target, reduction="none") * w
+    per_seq = bce.sum(1) / w.sum(1).clamp(min=1e-6)
+    return (per_seq * b.weight).sum() / b.weight.sum().clamp(min=1e-6)
+
+
+def featurize(seqs: list[Sequence], enc: FeatureEncoder) -> None:
+    """Fill each sequence's ``features`` (normalised by ``enc``)."""
+    for s in seqs:
+        s.features = enc.encode(s.poses, s.moving)
+
+
+def train_progress(demos: list[Demonstration], action: str, feature_set: str = "both", hyper: dict | None = None,
+                   train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
+                   val_fraction: float = 0.15, log_dir: str | None = None, params: dict | None = None,
+                   progress_bar: bool = True) -> tuple[ProgressModel, dict]:
+    """Train a progress model for ``action`` from ``demos`` (own action + others as negatives).
+
+    A ``val_fraction`` of the demonstrations (by demonstration) decides the plateau. Returns
+    (model, history); the history also lists the sequence kinds used.
+    """
+    action = parse_action(action)
+    if not any(d.action == action for d in demos):
+        raise InputError(f"no demonstrations of {action!r} to train on (got actions {sorted({str(d.action) for d in demos})})")
+    hyper = {**HYPER, **(hyper or {})}
+    rng = np.random.default_rng(seed)
+    tr_idx, va_idx = split_by_demo(demos, val_fraction, seed + 1)
+    tr_demos, va_demos = [demos[i] for i in tr_idx], [demos[i] for i in va_idx]
+    train = progress_sequences(tr_demos, action, rng, data_cfg or {})
+    train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
+    val = progress_sequences(va_demos, action, rng, data_cfg or {})
+    enc = FeatureEncoder(feature_set, params)
+    enc.fit([enc.raw(s.poses, s.moving) for s in train])
+    featurize(train, enc)
+    featurize(val, enc)
+    torch.manual_seed(seed)
+    net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+    hist = fit(net, train, val, progress_loss, train_cfg, seed, log_dir, desc=f"progress-{action}", progress_bar=progress_bar)
+    speeds = [mean_speed(d) for d in demos if d.action == action]
+    speed = float(np.median([s for s in speeds if s > 0])) if any(s > 0 for s in speeds) else DEFAULT_SPEED
+    hist["sequences"] = {k: sum(s.kind == k for s in train) for k in sorted({s.kind for s in train})}
+    info = {"seed": seed, "train_demos": len(tr_demos), "val_demos": len(va_demos), "epochs": hist["epochs"],
+            "best_loss": hist["best_loss"], "monitor": hist["monitor"]}
+    return ProgressModel(net, enc, action, "v1", speed, FPS, hyper, info), hist

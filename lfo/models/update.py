@@ -1,0 +1,76 @@
+"""Incremental update of a progress model from rated trajectories (the feedback loop).
+
+``update(model_dir, positives, negatives, out_root)`` fine-tunes a copy of the model and
+saves it as a *new* version folder ``out_root/v<N+1>``; the old folder is never touched.
+
+Targets: a positive (rated as performing the action) gets the ramp over its annotated span,
+or, for a performed trajectory without one, a ramp from its first to its last frame (it ends
+performed); a negative gets 0 on every frame. The feature layout and normalisation are kept
+(the model must stay comparable to its parent). Optional ``replay`` demonstrations (e.g. the
+original training set) are mixed in so that a few ratings do not make the model forget.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from lfo.capture.trajectory import Demonstration
+from lfo.models import persistence
+from lfo.models.datasets import Sequence, demo_poses, progress_sequences, ramp, span_frames
+from lfo.models.progress import ProgressModel, featurize, progress_loss
+from lfo.models.training import fit
+from lfo.utils.errors import InputError
+
+
+def rated_sequences(positives: list[Demonstration], negatives: list[Demonstration], speed: float) -> list[Sequence]:
+    """Training sequences for rated trajectories (see the module docstring for the targets)."""
+    out = []
+    for kind, demos in (("positive", positives), ("negative", negatives)):
+        for i, d in enumerate(demos):
+            poses = demo_poses(d, speed, f"{kind}s[{i}]")
+            n = len(poses)
+            s0, s1 = span_frames(d)
+            target = ramp(n, s0, s1) if kind == "positive" else np.zeros(n, np.float32)
+            out.append(Sequence(poses, d.moving, target, kind, i, weight=1.0))
+    return out
+
+
+def update(model_dir: str | os.PathLike, positives: list[Demonstration], negatives: list[Demonstration],
+           out_root: str | os.PathLike, *, replay: list[Demonstration] | None = None, epochs: int = 8,
+           lr: float = 1e-3, seed: int = 0, progress_bar: bool = False) -> Path:
+    """Fine-tune the progress model in ``model_dir`` and save it as the next version under ``out_root``.
+
+    Args:
+        model_dir: a progress model folder (``model.json`` + ``model.pt``).
+        positives: trajectories rated as performing the model's action.
+        negatives: trajectories rated as not performing it.
+        out_root: where version folders live; the new one is ``v<N>`` with N above the model's
+            version and every ``v*`` already there.
+        replay: optional demonstrations of all actions, mixed in (with their usual negatives).
+        epochs, lr, seed: fine-tuning budget (a few short epochs, a small learning rate).
+
+    Returns:
+        The new version folder.
+    """
+    model = ProgressModel.load(model_dir)
+    if not positives and not negatives:
+        raise InputError("update needs at least one rated trajectory (positives or negatives)")
+    seqs = rated_sequences(list(positives), list(negatives), model.speed)
+    if replay:
+        seqs += progress_sequences(list(replay), model.action, np.random.default_rng(seed), {})
+    featurize(seqs, model.encoder)
+    model.net.train()
+    hist = fit(model.net, seqs, [], progress_loss, {"lr": lr, "max_epochs": epochs, "patience": epochs + 1,
+                                                      "batches_per_epoch": 4, "batch_size": 16}, seed, None,
+               desc=f"update-{model.action}", progress_bar=progress_bar)
+    folder, tag = persistence.next_version_dir(out_root, model.version)
+    parent = model.version
+    model.version = tag
+    model.info = {**model.info, "parent": parent, "parent_dir": str(Path(model_dir).resolve()),
+                  "positives": len(positives), "negatives": len(negatives), "replay": len(replay or []),
+                  "update_epochs": hist["epochs"], "update_loss": hist["train_loss"][-1] if hist["train_loss"] else None}
+    model.save(folder)
+    return folder

@@ -1,0 +1,60 @@
+"""``python -m lfo.score task=around trajectories=FILE [out=FILE] [artifacts=DIR]`` -> lfo.scores/1.
+
+Scores every trajectory of the file with the action's progress model (``artifacts/<action>/
+progress``, its newest ``v*/`` update if there is one). Performed trajectories (steps) are
+interpolated to frames at the model's speed; ``progress`` lists the value after each step.
+Captured trajectories (frames, no steps) list the value at every frame.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from lfo.capture.trajectory import Demonstration, load_trajectories
+from lfo.models.cli_support import canonical_task_argv, model_folder, task_action, user_path
+from lfo.models.progress import ProgressModel
+from lfo.utils import atomic
+from lfo.utils.cli import fail, run_command
+from lfo.utils.errors import InputError
+
+FORMAT = "lfo.scores/1"
+
+
+def score_demos(model: ProgressModel, demos: list[Demonstration]) -> dict:
+    """The lfo.scores/1 object for ``demos`` under ``model``."""
+    scores = []
+    for i, (d, p) in enumerate(zip(demos, model.progress(demos))):
+        if d.steps and (d.frames is None or not len(d.frames)):
+            values = [float(p[k]) for k in d.step_frame_ends(speed=model.speed)]
+        else:
+            values = [float(v) for v in p]
+        scores.append({"index": i, "final_progress": round(float(p[-1]), 6), "progress": [round(v, 6) for v in values]})
+    return {"format": FORMAT, "action": model.action, "model_version": model.version, "scores": scores}
+
+
+def main(cfg) -> int:
+    action = task_action(cfg)
+    demos = load_trajectories(user_path(cfg.trajectories))
+    if not demos:
+        raise InputError("no trajectories in the file", user_path(cfg.trajectories))
+    model = ProgressModel.load(model_folder("progress", action, cfg.get("artifacts"), cfg.get("model")))
+    if model.action != action:
+        raise InputError(f"the model scores {model.action!r}, not the requested {action!r}")
+    result = score_demos(model, demos)
+    if cfg.get("out"):
+        atomic.write_json(user_path(cfg.out), result, indent=None)
+    else:
+        print(json.dumps(result))
+    return 0
+
+
+def _argv() -> list[str]:
+    try:
+        return canonical_task_argv(sys.argv[1:])
+    except InputError as exc:
+        fail(str(exc))
+
+
+if __name__ == "__main__":
+    raise SystemExit(run_command("score", main, _argv()))

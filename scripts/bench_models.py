@@ -1,0 +1,89 @@
+"""Benchmark of the models: ``python scripts/bench.py models [--threads 2] [--reps 30] [--no-train]
+[--data DIR] [--action around]``.
+
+1. Progress inference on the agents' hot path: one prefix (``begin``) and a batch of 1,000
+   candidate continuations of 20 frames (``extend``), median wall time over ``reps`` runs,
+   end to end (features + LSTM) and the LSTM part alone. Target: <= 50 ms on 2 cores.
+2. Training one action's progress model to its plateau (early stopping), with the stage's
+   default configuration, on the real captures (``--data``, default ../shared/data/ecat) or,
+   if absent, the synthetic default set. Target: <= 120 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _demos(data: str | None):
+    from lfo.capture.demos import load_captures
+
+    path = Path(data) if data else REPO.parent / "shared" / "data" / "ecat"
+    if not path.exists():
+        from lfo.capture.default_data import default_dataset
+
+        path = default_dataset(0)
+    return load_captures(path, margin=15).demos, str(path)
+
+
+def main(argv: list[str]) -> dict:
+    ap = argparse.ArgumentParser(prog="bench.py models")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--reps", type=int, default=30)
+    ap.add_argument("--action", default="around")
+    ap.add_argument("--data", default=None)
+    ap.add_argument("--no-train", action="store_true")
+    ap.add_argument("--features", default="both")
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    from lfo.models.datasets import split_by_demo
+    from lfo.models.progress import train_progress
+    from lfo.stages.models import split_config
+
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
+    hyper, train_cfg, data_cfg = split_config(cfg)
+    demos, source = _demos(args.data)
+    out: dict = {"threads": args.threads, "data": source, "load_average": os.getloadavg()}
+    train = [demos[i] for i in split_by_demo(demos, float(cfg["test_fraction"]), 0)[0]]
+    if args.no_train:
+        model, hist = train_progress(train, args.action, args.features, hyper, {"max_epochs": 1, "batches_per_epoch": 1},
+                                     data_cfg, 0, progress_bar=False)
+    else:
+        t0 = time.perf_counter()
+        model, hist = train_progress(train, args.action, args.features, hyper, train_cfg, data_cfg, 0, progress_bar=False)
+        out["train"] = {"action": args.action, "seconds": round(time.perf_counter() - t0, 2), "epochs": hist["epochs"],
+                        "best_epoch": hist["best_epoch"], "stopped": hist["stopped"], "target_s": 120}
+    rng = np.random.default_rng(0)
+    demo = next(d for d in demos if d.action == model.action)
+    prefix = demo.frames[:30]
+    last = prefix[-1]
+    steps = rng.normal(0, 0.004, (1000, 20, 2, 3)) * np.array([1, 1, 0.05])
+    steps[:, :, 1 - demo.moving] = 0  # the static block stays put
+    segs = last + np.cumsum(steps, axis=1)
+    state = model.begin(prefix, demo.moving)
+    times, lstm_times = [], []
+    feats = model.encoder.encode(segs, demo.moving, prev=np.broadcast_to(last, (1000, 2, 3)).copy())
+    for _ in range(args.reps):
+        t0 = time.perf_counter()
+        model.extend(state, segs)
+        times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        h = state.h.expand(-1, 1000, -1).contiguous()
+        c = state.c.expand(-1, 1000, -1).contiguous()
+        model._run(feats, (h, c), last_only=True)
+        lstm_times.append(time.perf_counter() - t0)
+    out["inference_1000x20"] = {
+        "median_ms": round(1000 * statistics.median(times), 2), "lstm_only_median_ms": round(1000 * statistics.median(lstm_times), 2),
+        "min_ms": round(1000 * min(times), 2), "hidden": model.hyper["hidden"], "features": model.encoder.dim, "target_ms": 50,
+    }
+    return out

@@ -1,0 +1,72 @@
+#!/usr/bin/env python
+"""Qualitative vs quantitative vs both: the same held-out metrics for each feature set.
+
+``python scripts/feature_sets.py [--data DIR] [--out DIR] [--seed 0] [--sets qual,quant,both]``
+
+For each feature set it runs the models stage (:func:`lfo.stages.models.run_models_stage`)
+with ``all_actions`` (five progress models + the classifier) on the real captures
+(default ../shared/data/ecat, split by demonstration, 25% held out per action) and prints one
+markdown table: per action the median Spearman rho, the fraction of own-action demos with
+final progress >= 0.8, ROC AUC vs other actions and vs time-reversed demos, then classifier
+accuracy and training time. Also writes ``<out>/feature_sets.json`` and ``<out>/feature_sets.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def table(results: dict) -> str:
+    """One markdown table: a row per (feature set, action) plus the classifier columns."""
+    lines = ["| features | action | median rho | final >= 0.8 | AUC vs other | AUC vs reversed | train s | classifier acc |",
+             "|---|---|---|---|---|---|---|---|"]
+    for fs, m in results.items():
+        for a, p in m["progress"].items():
+            lines.append(f"| {fs} | {a} | {p['spearman_median']:.3f} | {p['final_ge_0.8_fraction']:.2f} | "
+                         f"{p['auc_other']:.3f} | {p['auc_reversed']:.3f} | {p['train_seconds']:.0f} | "
+                         f"{m['classifier']['accuracy']:.3f} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--data", default=str(REPO.parent / "shared" / "data" / "ecat"))
+    ap.add_argument("--out", default="feature_sets_out")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sets", default="qual,quant,both")
+    ap.add_argument("--threads", type=int, default=1)
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    from lfo.capture.demos import load_captures
+    from lfo.stages.models import run_models_stage
+    from lfo.utils import atomic
+
+    demos = load_captures(args.data, margin=15).demos
+    cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
+    cfg.update({"all_actions": True, "plots": False})
+    out = Path(args.out)
+    results = {}
+    for fs in args.sets.split(","):
+        t0 = time.perf_counter()
+        results[fs] = run_models_stage(demos, "around", fs, cfg, out / fs, args.seed, progress_bar=False)
+        print(f"{fs}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    md = table(results)
+    atomic.write_json(out / "feature_sets.json", {fs: {"progress": {a: {k: p[k] for k in (
+        "spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed", "train_seconds", "epochs")}
+        for a, p in m["progress"].items()}, "classifier": m["classifier"], "progress_matrix": m["progress_matrix"]}
+        for fs, m in results.items()})
+    atomic.write_text(out / "feature_sets.md", md + "\n")
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

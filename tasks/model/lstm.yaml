@@ -1,0 +1,32 @@
+# @package model
+# Progress model + action classifier (lfo.models); override as model.<key>=value.
+hidden: 64              # progress LSTM units; small keeps the agents' batched scoring fast
+classifier_hidden: 32   # classifier LSTM units (more overfits the ~80 training demonstrations)
+layers: 1               # stacked LSTM layers
+lr: 0.003               # Adam learning rate
+weight_decay: 1.0e-05   # Adam L2 penalty
+batch_size: 32          # sequences per mini-batch (length-bucketed)
+max_epochs: 60          # upper bound on epochs; early stopping usually ends sooner
+patience: 5             # epochs without improvement of the monitored loss that count as the plateau
+min_delta: 0.01         # smallest relative loss drop that counts as an improvement
+lr_drops: 1             # plateaus that first multiply the learning rate by lr_factor (then stop)
+lr_factor: 0.3          # learning-rate factor at such a plateau
+monitor: train          # loss that defines the plateau: train (val is too noisy with ~15 demos/action) | val
+batches_per_epoch: 20   # an epoch = this many mini-batches of shuffled data (fixed work per epoch)
+max_seconds: 110        # wall-clock cap per network (the issue's 2-minute training budget)
+grad_clip: 1.0          # gradient norm clip
+test_fraction: 0.25     # held-out demonstrations per action (split by demonstration) for metrics
+val_fraction: 0.1       # of the remaining ones, held back for the validation curve (logged, not trained on)
+rigid: 3                # copies with the whole scene rotated/mirrored/shifted (actions are relations)
+warps: [0.6, 1.6]       # time-warp factors of own-action copies (faster / slower performers)
+sparse: 1               # agent-style sparse-step copies per own-action demonstration
+stopped: 2              # "stopped half-way" copies per own-action demonstration (target held at the cut)
+stopped_max: 0.6        # latest cut, as a fraction of the span (later cuts look like complete performances)
+reversed: auto          # time-reversed copies: auto = negatives, positives for past/around; true/false
+wrong_direction: true   # mover's displacement mirrored (moves the opposite way) as negatives
+other: true             # the other actions' demonstrations as negatives (target 0)
+other_weight: 1.0       # loss weight of those negatives
+other_floor: 0.1        # their per-frame weight before their own span (rises to 1 at its end)
+none: true              # classifier: idle starts of demonstrations as the "none" class
+all_actions: false      # also train the other four progress models (full mean-final-progress matrix)
+plots: true             # write out_dir/plots/*.png

@@ -1,0 +1,43 @@
+"""Fixtures of the model tests: hand-made demonstrations and tiny trained models (seconds)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from handmade import make_demos  # noqa: E402
+
+TINY = {"hidden": 16}
+TINY_TRAIN = {"max_epochs": 3, "batches_per_epoch": 4, "patience": 3}
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _threads():
+    torch.set_num_threads(1)  # the machine's cores are shared; one thread avoids spin-waiting
+
+
+@pytest.fixture(scope="session")
+def demos():
+    return make_demos(4, seed=3)
+
+
+@pytest.fixture(scope="session")
+def tiny_progress(demos):
+    from lfo.models.progress import train_progress
+
+    model, _ = train_progress(demos, "around", "both", TINY, TINY_TRAIN, {"warps": [], "stopped": 1}, seed=0,
+                              progress_bar=False)
+    return model
+
+
+@pytest.fixture(scope="session")
+def tiny_classifier(demos):
+    from lfo.models.classifier import train_classifier
+
+    clf, _ = train_classifier(demos, "both", TINY, TINY_TRAIN, {"warps": []}, seed=0, progress_bar=False)
+    return clf

@@ -1,0 +1,102 @@
+"""Training sequences: ramp targets, negatives, augmentations, the split by demonstration."""
+
+import numpy as np
+import pytest
+
+from handmade import make_demo, make_demos
+from lfo.actions import ACTIONS
+from lfo.capture.trajectory import Demonstration, Step
+from lfo.models.datasets import (NONE, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
+                                 sparsify, split_by_demo, time_warp)
+from lfo.utils.errors import InputError
+
+
+def test_ramp_is_zero_before_one_after_and_linear_inside():
+    r = ramp(10, 2, 6)
+    assert r[:3].tolist() == [0, 0, 0] and r[6:].tolist() == [1, 1, 1, 1]
+    assert np.allclose(np.diff(r[2:7]), 0.25)
+
+
+def test_span_frames_uses_frame0_of_the_capture():
+    d = make_demo("closer", np.random.default_rng(0), frame0=500)
+    s0, s1 = span_frames(d)
+    assert s0 == 15 and s1 == len(d.frames) - 16
+
+
+def test_split_is_by_demonstration_and_stratified():
+    demos = make_demos(8, seed=1)
+    train, test = split_by_demo(demos, 0.25, seed=0)
+    assert not set(train) & set(test) and sorted(train + test) == list(range(len(demos)))
+    for a in ACTIONS:
+        assert sum(demos[i].action == a for i in test) == 2
+    assert split_by_demo(demos, 0.25, seed=0) == (train, test)
+
+
+def test_progress_sequences_hold_own_positives_and_every_negative_kind():
+    demos = make_demos(2, seed=2)
+    seqs = progress_sequences(demos, "closer", np.random.default_rng(0), {})
+    kinds = {s.kind for s in seqs}
+    assert {"own", "other", "reversed", "wrong_direction", "stopped", "sparse", "warp0.6", "warp1.6"} <= kinds
+    for s in seqs:
+        assert len(s.target) == len(s.poses) and s.target.min() >= 0 and s.target.max() <= 1
+        if s.kind in ("other", "reversed", "wrong_direction"):
+            assert s.target.max() == 0
+        if s.kind in ("own", "sparse") or s.kind.startswith("warp"):
+            assert s.target[-1] == pytest.approx(1.0) and s.target[0] == 0
+    stopped = [s for s in seqs if s.kind == "stopped"]
+    for s in stopped:  # held still after the cut: the target stays at the progress of the cut
+        moving = np.abs(np.diff(s.poses[:, s.moving, :2], axis=0)).sum(-1) > 0
+        cut = int(np.nonzero(moving)[0].max()) + 1
+        assert np.all(s.target[cut:] == s.target[cut]) and 0 < s.target[cut] < 1
+
+
+def test_reversal_of_around_is_a_positive_by_default_and_of_closer_a_negative():
+    demos = make_demos(1, seed=2)
+    around = progress_sequences(demos, "around", np.random.default_rng(0), {})
+    rev = [s for s in around if s.kind == "reversed_positive"]
+    assert len(rev) == 1 and rev[0].target[-1] == 1
+    forced = progress_sequences(demos, "around", np.random.default_rng(0), {"reversed": True})
+    assert [s.target.max() for s in forced if s.kind == "reversed"] == [0]
+
+
+def test_time_warp_keeps_the_path_and_changes_the_duration():
+    d = make_demo("past", np.random.default_rng(4))
+    fast, src = time_warp(d.frames, 2.0)
+    assert len(fast) == pytest.approx(len(d.frames) / 2, abs=1)
+    assert np.allclose(fast[0], d.frames[0]) and np.allclose(fast[-1], d.frames[-1])
+    assert src[0] == 0 and src[-1] == len(d.frames) - 1
+
+
+def test_sparsify_goes_through_the_key_poses_at_the_given_speed():
+    d = make_demo("closer", np.random.default_rng(5))
+    s0, s1 = span_frames(d)
+    dense, src = sparsify(d.frames, d.moving, s0, s1, 10, 0.3, 30)
+    assert np.allclose(dense[0], d.frames[s0]) and np.allclose(dense[-1, d.moving], d.frames[s1, d.moving])
+    step = np.linalg.norm(np.diff(dense[:, d.moving, :2], axis=0), axis=1)
+    assert step.max() <= 0.3 / 30 + 1e-9
+    assert src[0] == s0 and src[-1] == s1 and np.all(np.diff(src) >= 0)
+
+
+def test_classifier_sequences_label_actions_and_idle_starts_as_none():
+    demos = make_demos(1, seed=6)
+    seqs = classifier_sequences(demos, np.random.default_rng(0), {})
+    assert {s.label for s in seqs} == set(range(len(ACTIONS) + 1))
+    for s in seqs:
+        if s.label == NONE:
+            assert np.linalg.norm(s.poses[-1, s.moving, :2] - s.poses[0, s.moving, :2]) < 0.1
+
+
+def test_check_poses_rejects_empty_nan_and_bad_shapes():
+    with pytest.raises(InputError, match="empty"):
+        check_poses(np.zeros((0, 2, 3)))
+    bad = np.zeros((5, 2, 3))
+    bad[3, 1, 0] = np.nan
+    with pytest.raises(InputError, match="frame 3"):
+        check_poses(bad)
+    with pytest.raises(InputError, match="shape"):
+        check_poses(np.zeros((5, 3, 3)))
+
+
+def test_performed_steps_become_frames_like_a_capture():
+    d = Demonstration(start=np.array([[0.3, 0, 0], [0, 0, 0]]), steps=[Step(0, (0.15, 0.0, 0.0))], action="closer")
+    assert span_frames(d) == (0, len(d.poses()) - 1)

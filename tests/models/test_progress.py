@@ -1,0 +1,130 @@
+"""Progress model API: batched and incremental scoring, persistence, clear errors on bad input."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from handmade import make_demo
+from lfo.capture.trajectory import Demonstration, Step
+from lfo.models import persistence
+from lfo.models.progress import ProgressModel, train_progress
+from lfo.utils.errors import InputError
+
+
+def test_progress_is_per_frame_in_unit_interval_and_final_is_the_last(tiny_progress, demos):
+    curves = tiny_progress.progress(demos[:3])
+    for d, p in zip(demos, curves):
+        assert p.shape == (len(d.frames),) and p.min() >= 0 and p.max() <= 1
+    assert np.allclose(tiny_progress.final_progress(demos[:3]), [p[-1] for p in curves])
+
+
+def test_score_poses_batched_equals_one_by_one(tiny_progress, demos):
+    batch = np.stack([demos[0].frames[:50], demos[1].frames[:50]])
+    both = tiny_progress.score_poses(batch, 0)
+    assert both.shape == (2, 50)
+    assert np.allclose(both[1], tiny_progress.score_poses(batch[1], 0), atol=1e-5)
+
+
+def test_begin_extend_equals_scoring_the_whole_sequence(tiny_progress):
+    d = make_demo("around", np.random.default_rng(11), moving=1)
+    poses = d.frames
+    rng = np.random.default_rng(0)
+    segs = poses[40:60][None] + rng.normal(0, 0.01, (5, 20, 2, 3)) * np.array([1, 1, 0.1])
+    state = tiny_progress.begin(poses[:40], 1)
+    end, states = tiny_progress.extend(state, segs)
+    full = tiny_progress.score_poses(np.concatenate([np.repeat(poses[None, :40], 5, 0), segs], 1), 1)
+    assert np.allclose(end, full[:, -1], atol=1e-5)
+    # Extending one selected continuation again equals scoring its whole concatenation.
+    more = poses[60:75][None]
+    end2, _ = tiny_progress.extend(states.select(3), more)
+    whole = tiny_progress.score_poses(np.concatenate([poses[:40], segs[3], poses[60:75]]), 1)
+    assert end2[0] == pytest.approx(whole[-1], abs=1e-5)
+    # Extending all N states with N continuations at once works as well.
+    end3, _ = tiny_progress.extend(states, np.repeat(more, 5, 0))
+    assert end3[3] == pytest.approx(end2[0], abs=1e-5)
+
+
+def test_dense_and_sparse_steps_score_alike(tiny_progress):
+    """A performed trajectory (steps) is scored on its interpolated frames, as a capture would be."""
+    start = np.array([[0.4, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    steps = [Step(0, (0.3, 0.2, 0.1)), Step(0, (0.0, 0.3, 0.2))]
+    performed = Demonstration(start=start, steps=steps, action="around")
+    captured = Demonstration(start=start, frames=performed.poses(speed=tiny_progress.speed), action="around")
+    assert np.allclose(tiny_progress.progress([performed])[0], tiny_progress.progress([captured])[0])
+
+
+def test_save_load_round_trip_gives_the_same_scores(tiny_progress, demos, tmp_path):
+    tiny_progress.save(tmp_path / "m")
+    cfg = json.loads((tmp_path / "m" / "model.json").read_text())
+    assert cfg["format"] == "lfo.progress/1" and cfg["version"] == "v1" and cfg["action"] == "around"
+    assert len(cfg["features"]["names"]) == len(cfg["features"]["mean"]) == tiny_progress.encoder.dim
+    again = ProgressModel.load(tmp_path / "m")
+    assert again.action == "around" and again.version == "v1" and again.block_size == tiny_progress.block_size
+    assert np.allclose(again.final_progress(demos), tiny_progress.final_progress(demos))
+
+
+def _saved(model, tmp_path):
+    folder = model.save(tmp_path / "m")
+    return folder, json.loads((folder / "model.json").read_text())
+
+
+def test_mismatched_feature_layout_says_what_differs(tiny_progress, tmp_path):
+    folder, cfg = _saved(tiny_progress, tmp_path)
+    cfg["features"]["names"][2] = "m.something_else"
+    (folder / "model.json").write_text(json.dumps(cfg))
+    with pytest.raises(InputError, match=r"column 2 is 'm.something_else' in the model"):
+        ProgressModel.load(folder)
+    cfg["features"]["names"] = cfg["features"]["names"][:-1]
+    (folder / "model.json").write_text(json.dumps(cfg))
+    with pytest.raises(InputError, match="expects .* columns, lfo.features gives"):
+        ProgressModel.load(folder)
+
+
+def test_mismatched_format_and_weights_are_named(tiny_progress, tiny_classifier, tmp_path):
+    folder, cfg = _saved(tiny_progress, tmp_path)
+    cfg["hyper"]["hidden"] = 32
+    (folder / "model.json").write_text(json.dumps(cfg))
+    with pytest.raises(InputError, match="shape mismatch lstm"):
+        ProgressModel.load(folder)
+    tiny_classifier.save(tmp_path / "c")
+    with pytest.raises(InputError, match="'lfo.classifier/1', expected 'lfo.progress/1'"):
+        ProgressModel.load(tmp_path / "c")
+    with pytest.raises(InputError, match="not a model folder"):
+        ProgressModel.load(tmp_path / "nothing")
+
+
+def test_weights_are_a_plain_state_dict(tiny_progress, tmp_path):
+    folder, _ = _saved(tiny_progress, tmp_path)
+    state = torch.load(folder / "model.pt", weights_only=True)
+    assert all(isinstance(v, torch.Tensor) for v in state.values())
+
+
+def test_bad_inputs_give_clear_errors(tiny_progress):
+    empty = Demonstration(start=np.zeros((2, 3)), steps=[])
+    with pytest.raises(InputError, match="trajectory 0: empty trajectory"):
+        tiny_progress.progress([empty])
+    with pytest.raises(InputError, match="empty"):
+        tiny_progress.score_poses(np.zeros((0, 2, 3)), 0)
+    nan = np.zeros((10, 2, 3))
+    nan[4, 0, 1] = np.nan
+    with pytest.raises(InputError, match="NaN"):
+        tiny_progress.score_poses(nan, 0)
+    with pytest.raises(InputError, match="NaN"):
+        tiny_progress.extend(tiny_progress.begin(np.zeros((3, 2, 3)), 0), nan[None])
+    with pytest.raises(InputError, match="moving"):
+        tiny_progress.score_poses(np.zeros((10, 2, 3)), 2)
+    with pytest.raises(InputError, match="unknown action 'sideways'"):
+        train_progress([make_demo("closer", np.random.default_rng(0))], "sideways")
+    with pytest.raises(InputError, match="no demonstrations of 'past'"):
+        train_progress([make_demo("closer", np.random.default_rng(0))], "past")
+
+
+def test_latest_model_dir_prefers_the_newest_update(tiny_progress, tmp_path):
+    tiny_progress.save(tmp_path / "progress")
+    assert persistence.latest_model_dir(tmp_path / "progress") == tmp_path / "progress"
+    tiny_progress.version = "v2"
+    tiny_progress.save(tmp_path / "progress" / "v2")
+    tiny_progress.version = "v1"
+    assert persistence.latest_model_dir(tmp_path / "progress") == tmp_path / "progress" / "v2"

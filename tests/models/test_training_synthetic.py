@@ -1,0 +1,49 @@
+"""Training on the embedded synthetic default set, in a small configuration, separates actions.
+
+Held-out = whole demonstrations not used for training. Slow (~30 s): it generates (once, then
+cached) and reads the synthetic sessions, and trains a small progress model and classifier.
+"""
+
+import numpy as np
+import pytest
+
+from lfo.actions import ACTIONS
+from lfo.models.classifier import train_classifier
+from lfo.models.datasets import split_by_demo
+from lfo.models.progress import train_progress
+from lfo.stages.models import progress_metrics
+
+pytestmark = pytest.mark.slow
+
+SMALL = {"hidden": 32}
+SMALL_TRAIN = {"max_epochs": 12, "patience": 4, "batches_per_epoch": 12}
+SMALL_DATA = {"rigid": 1, "warps": [1.6]}
+
+
+@pytest.fixture(scope="module")
+def split():
+    from lfo.capture.default_data import default_dataset
+    from lfo.capture.demos import load_captures
+
+    demos = load_captures(default_dataset(0), margin=15).demos
+    assert {d.action for d in demos} == set(ACTIONS)
+    tr, te = split_by_demo(demos, 0.25, seed=0)
+    return [demos[i] for i in tr], [demos[i] for i in te]
+
+
+def test_progress_model_separates_own_action_from_others_and_reversed(split):
+    train, test = split
+    model, hist = train_progress(train, "closer", "both", SMALL, SMALL_TRAIN, SMALL_DATA, seed=0, progress_bar=False)
+    m = progress_metrics(model, test)
+    assert m["n_own"] >= 4 and m["n_other"] >= 16
+    assert m["auc_other"] >= 0.95, m
+    assert m["auc_reversed"] >= 0.95, m
+    assert m["spearman_median"] >= 0.8, m
+
+
+def test_classifier_tells_the_five_actions_apart(split):
+    train, test = split
+    clf, _ = train_classifier(train, "both", SMALL, SMALL_TRAIN, SMALL_DATA, seed=0, progress_bar=False)
+    pred = clf.predict_proba(test).argmax(1)
+    true = np.array([ACTIONS.index(d.action) for d in test])
+    assert np.mean(pred == true) >= 0.9  # small configuration; the full one is measured in docs/models.md

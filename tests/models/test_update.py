@@ -1,0 +1,36 @@
+"""update(): fine-tuning from rated trajectories makes a new version folder and keeps the old."""
+
+import json
+
+import numpy as np
+import pytest
+
+from handmade import make_demo
+from lfo.models.progress import ProgressModel
+from lfo.models.update import update
+from lfo.utils.errors import InputError
+
+
+def test_update_writes_v2_then_v3_and_leaves_the_old_model_untouched(tiny_progress, tmp_path):
+    v1 = tiny_progress.save(tmp_path / "progress")
+    before = {p.name: p.read_bytes() for p in v1.iterdir() if p.is_file()}
+    rng = np.random.default_rng(7)
+    pos = [make_demo("around", rng) for _ in range(2)]
+    neg = [make_demo("closer", rng), make_demo("past", rng)]
+    old_pos = ProgressModel.load(v1).final_progress(pos)
+    v2 = update(v1, pos, neg, tmp_path / "progress", epochs=4, lr=3e-3)
+    assert v2 == tmp_path / "progress" / "v2"
+    assert {p.name: p.read_bytes() for p in v1.iterdir() if p.is_file()} == before
+    new = ProgressModel.load(v2)
+    cfg = json.loads((v2 / "model.json").read_text())
+    assert new.version == "v2" and cfg["info"]["parent"] == "v1" and cfg["info"]["positives"] == 2
+    # Fine-tuning on positives moves their final progress up on average.
+    assert new.final_progress(pos).mean() > old_pos.mean()
+    v3 = update(v2, pos, [], tmp_path / "progress", epochs=1)
+    assert v3.name == "v3" and ProgressModel.load(v3).version == "v3" and (v2 / "model.pt").is_file()
+
+
+def test_update_without_ratings_is_refused(tiny_progress, tmp_path):
+    folder = tiny_progress.save(tmp_path / "m")
+    with pytest.raises(InputError, match="at least one rated"):
+        update(folder, [], [], tmp_path / "out")
