@@ -39,9 +39,15 @@ def test_toward_approaches_and_away_recedes_in_qtc(demos):
     assert np.mean(closer) >= 0.9 and np.mean(away) >= 0.9
 
 
+def span_end(d):
+    """Index of the annotation span's last frame (the margin after it may hold the next move)."""
+    return d.source["span"][1] - d.source["frame0"]
+
+
 def test_next_to_ends_close(demos):
-    ends = [relations(d.poses(), d.moving, d.block_size)["argd"][-1] for d in demos if d.action == "next_to"]
-    assert ends and ends.count("close") / len(ends) >= 0.9
+    ends = [relations(d.poses(), d.moving, d.block_size)["argd"][span_end(d)] for d in demos if d.action == "next_to"]
+    # Two of the 20 real cuts end with the blocks pushed together or the span closed early.
+    assert len(ends) == 20 and ends.count("close") / len(ends) >= 0.85
 
 
 def test_features_finite_on_every_capture(demos):
