@@ -1,7 +1,8 @@
 """Event slot model: a shared sequence encoder, one head per slot, and a joint decoder.
 
-An event window (``Subject,Theme,Object,Verb,Prep``) is read by one bidirectional GRU; each slot
-has a linear head over the encoder's summary. Two decoders:
+An event window (``Subject,Theme,Object,Verb,Prep``) is read by a temporal encoder (dilated
+convolutions or a bidirectional GRU), and its whole session by a second one with an
+"inside the window" channel; each slot has a linear head over the shared summary. Decoders:
 
 - ``crf``: a fully connected pairwise CRF over the five slots whose support is *the set of label
   combinations seen in training*: ``score(y) = sum_s u_s(y_s) + sum_{s<t} W_st[y_s, y_t]``,
@@ -136,7 +137,7 @@ def make_windows(sessions: list[LearningSession], feature_set: str = "both", con
 
 # ----------------------------------------------------------------------------- network
 class _Encoder(nn.Module):
-    """(N, L, D) -> (N, 2H): a temporal encoder pooled by mean and max over time."""
+    """(N, L, D) -> (N, 2H or 4H): a temporal encoder pooled by mean and max (and first/last step) over time."""
 
     def __init__(self, n_in: int, hp: EventHParams):
         super().__init__()

@@ -1,0 +1,420 @@
+"""Features for the manner x path event recordings: hand and two blocks on an estimated support plane.
+
+These scenes have no table polygon, so the support plane is estimated from the blocks' visible
+glyph faces: a cube resting on a table shows side faces (normal and one edge pair horizontal, the
+other edge pair vertical) or its top face (normal vertical). The plane normal is the direction
+most parallel to the "vertical" directions and most perpendicular to the "horizontal" ones
+(largest eigenvector of ``sum v v^T - sum h h^T``, re-classifying edges and trimming outlier faces
+for a few rounds), oriented up against gravity as the Kinect sees it (camera +y is up) and checked
+against the rig (shoulders above the table). Block centres are the glyph centres pushed half a block
+into the cube; the plane's height is the median centre height minus half a block.
+
+The hand (the rig hand that comes nearest to a block in the session), and the blocks are projected
+onto the plane; the qualitative relations (cardinal direction, qualitative distance, QTC_C,
+moving-or-static) for hand-block 0, hand-block 1 and block 0-block 1 reuse the point primitives
+of :mod:`lfo.features.qsr`. Rolling is told from sliding by the glyph frame's vertical components
+(edge a, edge b, normal): a slide only turns the face about the vertical, a roll tips it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo.capture.constants import BLOCK_SIZE
+from lfo.capture.ecat_learning import HAND_JOINTS, LearningSession
+
+from lfo.features.qsr import CARDIR_LABELS as CARDIR
+from lfo.features.qsr import argd, cardir, mos, qtc_c
+
+#: Qualitative distance labels (thresholds in block sizes), as in ``lfo.features.QSRParams``.
+ARGD = {"close": 1.5, "near": 3.0, "far": 6.0}
+FEATURE_SETS = ("qual", "quant", "both")
+_PAIRS = (("hand", "b0"), ("hand", "b1"), ("b0", "b1"))
+
+
+@dataclass(frozen=True)
+class EventParams:
+    """Thresholds of the qualitative relations (metres per frame where a rate)."""
+
+    mos: float = 0.004
+    qtc: float = 0.003
+    roll: float = 0.15  # per frame change of the face frame's vertical components counted as "rolling"
+    low_hand: float = 1.5  # block sizes: hand height counted as "low" (at the blocks)
+    smooth: int = 5  # frames of the centred moving average over positions
+
+
+@dataclass(frozen=True)
+class SupportPlane:
+    """The estimated table plane in camera coordinates: ``origin`` + axes ``ex, ey`` (in plane), ``ez`` (up)."""
+
+    origin: np.ndarray
+    ex: np.ndarray
+    ey: np.ndarray
+    ez: np.ndarray
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Camera points (..., 3) -> plane coordinates (..., 3): x, y on the plane, height above it."""
+        d = np.asarray(points, dtype=np.float64) - self.origin
+        return np.stack([d @ self.ex, d @ self.ey, d @ self.ez], axis=-1)
+
+
+@dataclass
+class SceneTracks:
+    """Per-frame scene on the support plane (gaps filled, smoothed).
+
+    Attributes:
+        hand: (T, 3) x, y, height of the session's active hand.
+        blocks: (T, 2, 3) x, y, yaw of each block's centre footprint.
+        normals: (T, 2, 3) each visible face's outward normal in plane coordinates.
+        heights: (T, 2) each block centre's height above the plane (rises while a cube tips over).
+        tilt: (T, 2) sine of the angle between the face's most vertical edge and the plane normal.
+        updirs: (T, 2, 3) vertical components of the face's glyph frame (edge a, edge b, normal):
+            constant while a block slides (yaw only), changing while it rolls over an edge.
+        seen: (T, 2) bool, the block's face was usable in that frame.
+        hand_index: which rig joint is the active hand.
+    """
+
+    hand: np.ndarray
+    blocks: np.ndarray
+    normals: np.ndarray
+    heights: np.ndarray
+    tilt: np.ndarray
+    updirs: np.ndarray
+    seen: np.ndarray
+    hand_index: int
+
+
+# ----------------------------------------------------------------------------- geometry
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 1e-12, n, 1.0)
+
+
+def _glyph_side(glyphs: np.ndarray) -> float:
+    """The session's glyph side: median edge over faces whose four edges and diagonals agree."""
+    edges = np.linalg.norm(np.roll(glyphs, -1, axis=-2) - glyphs, axis=-1)
+    finite = np.isfinite(edges).all(-1)
+    if not finite.any():
+        return 0.0875
+    e = edges[finite]
+    good = (np.abs(e / np.median(e, axis=-1, keepdims=True) - 1) < 0.15).all(-1)
+    return float(np.median(e[good] if good.any() else e))
+
+
+def clean_faces(glyphs: np.ndarray, tol: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+    """Repair glyph faces whose corners have bad depth (the Kinect mixes in the background).
+
+    A corner is kept when its distances to other kept corners match a square of the session's
+    glyph side (within ``tol``). Four consistent corners: the face as read. Three: the fourth is
+    completed as a parallelogram (exact for a square). Two adjacent ones: an edge, completed later
+    with the block's normal from neighbouring frames (see :func:`complete_edges`). Fewer: NaN.
+
+    Returns:
+        (faces (T, 2, 4, 3) with NaN where unusable or edge-only, edge_only mask (T, 2)).
+    """
+    g = np.array(glyphs, dtype=np.float64)
+    side = _glyph_side(g)
+    d = np.linalg.norm(g[..., :, None, :] - g[..., None, :, :], axis=-1)  # (T,2,4,4)
+    idx = np.arange(4)
+    diag = (np.abs(idx[:, None] - idx[None, :]) == 2)
+    expected = np.where(diag, np.sqrt(2) * side, side)
+    ok = np.abs(d / expected - 1) < tol  # NaN compares False
+    full = ok[..., 0, 1] & ok[..., 1, 2] & ok[..., 2, 3] & ok[..., 3, 0] & ok[..., 0, 2] & ok[..., 1, 3]
+    out = np.where(full[..., None, None], g, np.nan)
+    done = full.copy()
+    for mid in range(4):  # triples (mid-1, mid, mid+1): complete the opposite corner
+        a, c, opp = (mid - 1) % 4, (mid + 1) % 4, (mid + 2) % 4
+        tri = ~done & ok[..., a, mid] & ok[..., mid, c] & ok[..., a, c]
+        face = g.copy()
+        face[..., opp, :] = g[..., a, :] + g[..., c, :] - g[..., mid, :]
+        out = np.where(tri[..., None, None], face, out)
+        done |= tri
+    edge_only = np.zeros(g.shape[:-2], bool)
+    for i in range(4):  # adjacent pairs: keep the two corners, mark for completion
+        j = (i + 1) % 4
+        pair = ~done & ok[..., i, j]
+        face = np.full_like(g, np.nan)
+        face[..., i, :], face[..., j, :] = g[..., i, :], g[..., j, :]
+        out = np.where(pair[..., None, None], face, out)
+        edge_only |= pair
+        done |= pair
+    return out, edge_only
+
+
+def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None = None) -> np.ndarray:
+    """Complete edge-only faces with the block's winding normal from the nearest full face in time."""
+    f = np.array(faces)
+    full = np.isfinite(f).all(axis=(-1, -2))
+    if side is None:
+        side = _glyph_side(np.where(full[..., None, None], f, np.nan))
+    a = (f[..., 1, :] - f[..., 0, :]) + (f[..., 2, :] - f[..., 3, :])
+    b = (f[..., 3, :] - f[..., 0, :]) + (f[..., 2, :] - f[..., 1, :])
+    m = _unit(np.cross(a, b))  # winding normal of full faces
+    for blk in range(f.shape[1]):
+        have = full[:, blk]
+        need = np.nonzero(edge_only[:, blk])[0]
+        if not have.any() or not len(need):
+            continue
+        src = np.nonzero(have)[0]
+        near = src[np.clip(np.searchsorted(src, need), 0, len(src) - 1)]
+        near2 = src[np.clip(np.searchsorted(src, need) - 1, 0, len(src) - 1)]
+        near = np.where(np.abs(near2 - need) < np.abs(near - need), near2, near)
+        for k, tk in zip(need, near):
+            i = int(np.nonzero(np.isfinite(f[k, blk, :, 0]))[0][0])
+            if not np.isfinite(f[k, blk, (i + 1) % 4, 0]):
+                i = 3  # the pair is (3, 0)
+            j = (i + 1) % 4
+            e = _unit(f[k, blk, j] - f[k, blk, i])
+            n = m[tk, blk] - (m[tk, blk] @ e) * e
+            n = _unit(n)
+            step = np.cross(n, e) * side
+            f[k, blk, (j + 1) % 4] = f[k, blk, j] + step
+            f[k, blk, (i - 1) % 4] = f[k, blk, i] + step
+    return f
+
+
+def usable_faces(glyphs: np.ndarray) -> np.ndarray:
+    """Cleaned and completed faces (T, 2, 4, 3); NaN where a block's face is unusable."""
+    faces, edge_only = clean_faces(glyphs)
+    return complete_edges(faces, edge_only, _glyph_side(glyphs))
+
+
+def face_frames(glyphs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per face: centre, outward normal (towards the camera), and the two edge directions a, b."""
+    a = _unit((glyphs[..., 1, :] - glyphs[..., 0, :]) + (glyphs[..., 2, :] - glyphs[..., 3, :]))
+    b = _unit((glyphs[..., 3, :] - glyphs[..., 0, :]) + (glyphs[..., 2, :] - glyphs[..., 1, :]))
+    c = glyphs.mean(axis=-2)
+    n = _unit(np.cross(a, b))
+    n = np.where((np.sum(n * c, axis=-1) > 0)[..., None], -n, n)  # visible faces face the camera
+    return c, n, a, b
+
+
+def estimate_plane(glyphs: np.ndarray, rig: np.ndarray | None = None, block_size: float = BLOCK_SIZE,
+                   rounds: int = 4, trim: float = 0.2) -> SupportPlane:
+    """Estimate the support plane from block faces (and orient it with the rig).
+
+    Args:
+        glyphs: (T, 2, 4, 3) face corners in camera coordinates (NaN = unusable), cleaned.
+        rig: (T, 13, 3) joints, used to check the normal points to the performer's upper body side.
+        block_size: cube side in metres.
+        rounds: re-classification / trimming rounds.
+        trim: fraction of worst-fitting faces dropped each round.
+
+    Returns:
+        The plane; falls back to the camera's own horizontal (y up) if there are no usable faces.
+    """
+    c, n, a, b = face_frames(glyphs)
+    ok = np.isfinite(c).all(-1) & np.isfinite(n).all(-1)
+    c, n, a, b = c[ok], n[ok], a[ok], b[ok]
+    up = np.array([0.0, 1.0, 0.0])
+    if len(c) < 3:
+        centre = c.mean(0) if len(c) else np.array([0.0, 0.0, 1.5])
+        return _frame(up, centre - up * block_size, rig)
+    keep = np.ones(len(c), bool)
+    for _ in range(rounds):
+        vert, horiz, resid = _classify(n, a, b, up)
+        m = np.einsum("ki,kj->ij", vert[keep], vert[keep]) - sum(
+            np.einsum("ki,kj->ij", h[keep], h[keep]) for h in horiz)
+        w, v = np.linalg.eigh(m)
+        up = v[:, -1] * (1.0 if v[1, -1] >= 0 else -1.0)  # up against gravity: camera +y
+        _, _, resid = _classify(n, a, b, up)
+        keep = resid <= np.quantile(resid, 1.0 - trim)
+    centres = c - n * (block_size / 2)  # outward normal -> into the cube
+    height = float(np.median(centres[keep] @ up)) - block_size / 2
+    origin = np.median(centres[keep], axis=0)
+    origin = origin - (origin @ up - height) * up
+    return _frame(up, origin, rig)
+
+
+def _classify(n, a, b, up):
+    """Split each face's directions into vertical and horizontal ones given ``up``; residual per face."""
+    top = np.abs(n @ up) > np.cos(np.pi / 4)
+    a_vert = np.abs(a @ up) >= np.abs(b @ up)
+    vert_edge = np.where(a_vert[:, None], a, b)
+    horiz_edge = np.where(a_vert[:, None], b, a)
+    vert = np.where(top[:, None], n, vert_edge)
+    h1 = np.where(top[:, None], a, horiz_edge)
+    h2 = np.where(top[:, None], b, n)
+    resid = (1 - np.abs(vert @ up)) + np.abs(h1 @ up) + np.abs(h2 @ up)
+    return vert, (h1, h2), resid
+
+
+def _frame(up: np.ndarray, origin: np.ndarray, rig: np.ndarray | None) -> SupportPlane:
+    if rig is not None:
+        shoulders = rig[:, [1, 7], :].reshape(-1, 3)
+        shoulders = shoulders[np.isfinite(shoulders).all(-1)]
+        if len(shoulders) and float(np.median((shoulders - origin) @ up)) < 0:
+            up = -up  # the performer's shoulders are above the table
+    ex = np.array([1.0, 0.0, 0.0]) - up[0] * up  # camera x projected on the plane
+    ex = ex / np.linalg.norm(ex)
+    ey = np.cross(up, ex)
+    return SupportPlane(np.asarray(origin, float), ex, ey, np.asarray(up, float))
+
+
+def _fill(x: np.ndarray) -> np.ndarray:
+    """Linear interpolation over NaN frames, edge values held; all-NaN columns become 0."""
+    x = np.array(x, dtype=np.float64)
+    flat = x.reshape(len(x), -1)
+    t = np.arange(len(x))
+    for j in range(flat.shape[1]):
+        good = np.isfinite(flat[:, j])
+        flat[:, j] = np.interp(t, t[good], flat[good, j]) if good.any() else 0.0
+    return flat.reshape(x.shape)
+
+
+def _smooth(x: np.ndarray, k: int) -> np.ndarray:
+    if k <= 1 or len(x) < 2:
+        return x
+    pad = k // 2
+    xp = np.concatenate([np.repeat(x[:1], pad, 0), x, np.repeat(x[-1:], pad, 0)])
+    c = np.cumsum(np.concatenate([np.zeros_like(x[:1]), xp]), axis=0)
+    return (c[k:] - c[:-k])[: len(x)] / k
+
+
+def scene_tracks(session: LearningSession, block_size: float = BLOCK_SIZE,
+                 params: EventParams = EventParams()) -> tuple[SceneTracks, SupportPlane]:
+    """Project a session's active hand and blocks onto its estimated support plane."""
+    glyphs = usable_faces(session.glyphs)
+    plane = estimate_plane(glyphs, session.rig, block_size)
+    c, n, a, b = face_frames(glyphs)
+    seen = np.isfinite(c).all(-1) & np.isfinite(n).all(-1)
+    centres = plane.project(c - n * (block_size / 2))  # (T,2,3)
+    n_pl = np.stack([n @ plane.ex, n @ plane.ey, n @ plane.ez], axis=-1)
+    # yaw from the more horizontal edge, projected on the plane (mod pi/2)
+    a_pl = np.stack([a @ plane.ex, a @ plane.ey, a @ plane.ez], axis=-1)
+    b_pl = np.stack([b @ plane.ex, b @ plane.ey, b @ plane.ez], axis=-1)
+    h = np.where((np.abs(a_pl[..., 2]) <= np.abs(b_pl[..., 2]))[..., None], a_pl, b_pl)
+    yaw4 = 4 * np.arctan2(h[..., 1], h[..., 0])
+    yaw_vec = _smooth(_fill(np.stack([np.cos(yaw4), np.sin(yaw4)], -1)), params.smooth)
+    yaw = np.arctan2(yaw_vec[..., 1], yaw_vec[..., 0]) / 4
+    xy = _smooth(_fill(centres[..., :2]), params.smooth)
+    blocks = np.concatenate([xy, yaw[..., None]], axis=-1)
+    normals = _smooth(_fill(n_pl), 3)
+    heights = _smooth(_fill(centres[..., 2]), params.smooth)
+    v = np.where((np.abs(a_pl[..., 2]) > np.abs(b_pl[..., 2]))[..., None], a_pl, b_pl)
+    tilt = _smooth(_fill(np.sqrt(np.clip(1 - v[..., 2] ** 2, 0, 1))), 3)
+    updirs = _smooth(_fill(np.stack([a @ plane.ez, b @ plane.ez, n @ plane.ez], axis=-1)), 3)
+    hands = plane.project(session.rig[:, list(HAND_JOINTS), :])  # (T,2,3)
+    hands_f = _smooth(_fill(hands), params.smooth)
+    d = np.linalg.norm(hands_f[:, :, None, :2] - xy[:, None, :, :], axis=-1).min(-1)  # (T,2 hands)
+    k = int(np.argmin(np.median(d, axis=0))) if len(d) else 0
+    return SceneTracks(hands_f[:, k], blocks, normals, heights, tilt, updirs, seen, HAND_JOINTS[k]), plane
+
+
+# ----------------------------------------------------------------------------- feature vectors
+def _onehot(labels: np.ndarray, vocab) -> np.ndarray:
+    return (np.asarray(labels)[:, None] == np.asarray(vocab)[None, :]).astype(np.float32)
+
+
+def _changed(labels: np.ndarray) -> np.ndarray:
+    return np.r_[0.0, (labels[1:] != labels[:-1]).astype(np.float32)]
+
+
+def _points(tr: SceneTracks) -> dict[str, np.ndarray]:
+    return {"hand": tr.hand[:, :2], "b0": tr.blocks[:, 0, :2], "b1": tr.blocks[:, 1, :2]}
+
+
+def _hand_side(tr: SceneTracks, threshold: float) -> np.ndarray:
+    """Per block: +1 hand ahead of the moving block (pulling side), -1 behind it (pushing side), 0 block static."""
+    out = []
+    for blk in (0, 1):
+        xy = tr.blocks[:, blk, :2]
+        v = np.concatenate([np.zeros((1, 2)), np.diff(xy, axis=0)])
+        side = np.sign(((tr.hand[:, :2] - xy) * v).sum(-1))
+        out.append(np.where(np.linalg.norm(v, axis=-1) > threshold, side, 0.0))
+    return np.stack(out, -1).astype(np.float32)
+
+
+def roll_rate(tr: SceneTracks) -> np.ndarray:
+    """Per block (T, 2): summed absolute change of the face frame's vertical components; frame 0 = 0."""
+    return np.concatenate([np.zeros((1, 2)), np.abs(np.diff(tr.updirs, axis=0)).sum(-1)])
+
+
+def _rotation_rate(normals: np.ndarray) -> np.ndarray:
+    """Angle (rad/frame) between consecutive face normals, per block; frame 0 = 0."""
+    cos = np.clip((normals[1:] * normals[:-1]).sum(-1), -1, 1)
+    return np.concatenate([np.zeros((1, normals.shape[1])), np.arccos(cos)])
+
+
+def qualitative(tr: SceneTracks, block_size: float = BLOCK_SIZE, params: EventParams = EventParams()) -> np.ndarray:
+    """Qualitative relations per frame (T, D_qual) as one-hot / {-1,0,1} numbers."""
+    pts = _points(tr)
+    thr = {k: v * block_size for k, v in ARGD.items()}
+    cols = []
+    for a, b in _PAIRS:
+        cd = cardir(pts[a], pts[b])
+        ad = argd(np.linalg.norm(pts[a] - pts[b], axis=-1), thr)
+        cols += [_onehot(cd, CARDIR), _onehot(ad, sorted(thr, key=thr.get)),
+                 qtc_c(pts[a], pts[b], params.qtc).astype(np.float32),  # frame 0: all 0
+                 _changed(cd)[:, None], _changed(ad)[:, None]]
+    for k in ("hand", "b0", "b1"):
+        cols.append((mos(pts[k], params.mos) == "m").astype(np.float32)[:, None])  # frame 0 "" = static
+    cols.append((roll_rate(tr) > params.roll).astype(np.float32))
+    cols.append((tr.hand[:, 2:3] < params.low_hand * block_size).astype(np.float32))
+    cols.append(_hand_side(tr, params.mos))
+    return np.concatenate(cols, axis=1)
+
+
+def quantitative(tr: SceneTracks, block_size: float = BLOCK_SIZE) -> np.ndarray:
+    """Quantitative features per frame (T, D_quant), in block sizes (and per frame for rates)."""
+    s = block_size
+    pts = _points(tr)
+    diff = lambda x: np.concatenate([np.zeros_like(x[:1]), np.diff(x, axis=0)])  # noqa: E731
+    yaw4 = 4 * tr.blocks[..., 2]
+    cols = [tr.hand / s, tr.blocks[:, 0, :2] / s, tr.blocks[:, 1, :2] / s,
+            np.cos(yaw4), np.sin(yaw4), tr.normals[..., 2],
+            diff(tr.hand) / s * 10, diff(tr.blocks[:, 0, :2]) / s * 10, diff(tr.blocks[:, 1, :2]) / s * 10,
+            _rotation_rate(tr.normals) * 10]
+    for a, b in _PAIRS:
+        off = pts[a] - pts[b]
+        dist = np.linalg.norm(off, axis=-1, keepdims=True)
+        cols += [off / s, dist / s, diff(dist) / s * 10]
+    cols += [tr.heights / s, diff(tr.heights) / s * 10, tr.normals[..., 0], tr.normals[..., 1], tr.tilt,
+             tr.updirs[..., 0], tr.updirs[..., 1], roll_rate(tr) * 5]
+    for blk in (0, 1):  # the hand's offset along / across the block's motion
+        v = diff(tr.blocks[:, blk, :2])
+        vn = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-3)
+        off = (tr.hand[:, :2] - tr.blocks[:, blk, :2]) / s
+        cols.append(np.stack([(off * vn).sum(-1), off[:, 0] * vn[:, 1] - off[:, 1] * vn[:, 0]], -1))
+    return np.concatenate(cols, axis=1).astype(np.float32)
+
+
+def feature_names(feature_set: str = "both") -> list[str]:
+    """Names of the columns :func:`session_features` returns for ``feature_set``."""
+    _check_set(feature_set)
+    qual: list[str] = []
+    for a, b in _PAIRS:
+        p = f"{a}-{b}"
+        qual += [f"{p}.cardir={c}" for c in CARDIR] + [f"{p}.argd={k}" for k in sorted(ARGD, key=ARGD.get)]
+        qual += [f"{p}.qtc{q}" for q in (1, 2, 4, 5)] + [f"{p}.cardir_changed", f"{p}.argd_changed"]
+    qual += ["hand.mos", "b0.mos", "b1.mos", "b0.rolling", "b1.rolling", "hand.low", "hand.ahead_of_b0",
+             "hand.ahead_of_b1"]
+    quant = ["hand.x", "hand.y", "hand.h", "b0.x", "b0.y", "b1.x", "b1.y", "b0.cos4yaw", "b1.cos4yaw",
+             "b0.sin4yaw", "b1.sin4yaw", "b0.normal_up", "b1.normal_up", "hand.dx", "hand.dy", "hand.dh",
+             "b0.dx", "b0.dy", "b1.dx", "b1.dy", "b0.rot_rate", "b1.rot_rate"]
+    for a, b in _PAIRS:
+        quant += [f"{a}-{b}.dx", f"{a}-{b}.dy", f"{a}-{b}.dist", f"{a}-{b}.ddist"]
+    quant += ["b0.height", "b1.height", "b0.dheight", "b1.dheight", "b0.normal_x", "b1.normal_x", "b0.normal_y",
+              "b1.normal_y", "b0.tilt", "b1.tilt", "b0.a_up", "b1.a_up", "b0.b_up", "b1.b_up",
+              "b0.roll_rate", "b1.roll_rate", "hand-b0.along", "hand-b0.across", "hand-b1.along", "hand-b1.across"]
+    return {"qual": qual, "quant": quant, "both": qual + quant}[feature_set]
+
+
+def _check_set(feature_set: str) -> None:
+    if feature_set not in FEATURE_SETS:
+        raise ValueError(f"unknown feature set {feature_set!r}; expected one of {', '.join(FEATURE_SETS)}")
+
+
+def session_features(session: LearningSession, feature_set: str = "both", block_size: float = BLOCK_SIZE,
+                     params: EventParams = EventParams()) -> np.ndarray:
+    """Per-frame features (T, D) float32 of one session for ``feature_set`` in qual | quant | both."""
+    _check_set(feature_set)
+    tr, _ = scene_tracks(session, block_size, params)
+    parts = []
+    if feature_set in ("qual", "both"):
+        parts.append(qualitative(tr, block_size, params))
+    if feature_set in ("quant", "both"):
+        parts.append(quantitative(tr, block_size))
+    return np.concatenate(parts, axis=1).astype(np.float32)

@@ -1,0 +1,235 @@
+"""``python -m lfo.train task=events``: the manner x path slot model, cross-validated by session.
+
+Sessions (never windows) are split into folds, stratified by class file, so no near-copy of a
+test window is ever trained on. Every feature set (qual / quant / both) is trained with the
+joint CRF and with independent heads on each fold (and each split seed); the table
+reports mean and spread over folds x seeds beside the published figures; the CRF-trained model is
+decoded both per window (``crf``) and along the session's windows (``crf_seq``). The best configuration
+is then retrained on every session and saved as ``out_dir/model/``.
+
+Outputs in ``out_dir``: ``model/`` (state dict + JSON), ``metrics.json``, ``results.md``,
+``confusion_<slot>.png`` (held-out predictions of the best configuration).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from lfo.capture.ecat_learning import SLOTS, LearningSession, read_sessions
+from lfo.features.events import FEATURE_SETS, feature_names, session_features
+from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
+from lfo.utils.atomic import atomic_path, write_json, write_text
+from lfo.utils.errors import InputError
+
+#: The published figures (Do and Pustejovsky, ESANN 2017; ../shared/data/README.md).
+PUBLISHED = [
+    ("baseline (published)", "6%", "—"),
+    ("quantitative LSTM (published)", "39%", "—"),
+    ("quantitative LSTM-CRF (published)", "48%", "—"),
+    ("qualitative LSTM-CRF (published)", "60%", "80–93%"),
+]
+DECODER_NAMES = {"crf": "CRF (joint, per window)", "crf_seq": "CRF + Viterbi over the session's windows",
+                 "independent": "independent heads"}
+_DEFAULTS = {"folds": 5, "split_seeds": 1, "feature_sets": list(FEATURE_SETS), "decoders": list(DECODERS),
+             "hparams": {}, "progress": True}
+
+
+def session_folds(sessions: list[LearningSession], k: int, seed: int) -> dict[str, int]:
+    """Fold index per session key: each class file's sessions dealt round-robin after a seeded shuffle."""
+    if k < 2:
+        raise InputError(f"folds must be >= 2, got {k}")
+    rng = np.random.default_rng(seed)
+    by_file: dict[str, list[str]] = {}
+    for s in sessions:
+        by_file.setdefault(s.file.name, []).append(s.key)
+    out: dict[str, int] = {}
+    offset = 0
+    for name in sorted(by_file):
+        keys = by_file[name]
+        for j, i in enumerate(rng.permutation(len(keys))):
+            out[keys[i]] = (j + offset) % k
+        offset += len(keys)  # so small files don't all start at fold 0
+    return out
+
+
+def _training_loss(decoder: str) -> str:
+    return "independent" if decoder == "independent" else "crf"
+
+
+def scores(pred: np.ndarray, true: np.ndarray) -> dict[str, float]:
+    """Whole-event accuracy (all five slots right) and per-slot accuracy."""
+    if len(true) == 0:
+        return {"whole": float("nan"), **{s: float("nan") for s in SLOTS}}
+    ok = pred == true
+    return {"whole": float(ok.all(1).mean()), **{s: float(ok[:, i].mean()) for i, s in enumerate(SLOTS)}}
+
+
+def _summary(runs: list[dict[str, float]]) -> dict:
+    keys = ["whole", *SLOTS]
+    arr = np.array([[r[k] for k in keys] for r in runs])
+    return {"mean": dict(zip(keys, arr.mean(0).tolist())), "std": dict(zip(keys, arr.std(0).tolist())),
+            "runs": runs}
+
+
+def _majority(train: WindowSet, test: WindowSet) -> np.ndarray:
+    top = Counter(map(tuple, train.labels)).most_common(1)[0][0]
+    return np.array([top] * len(test.labels), dtype=object).reshape(-1, 5)
+
+
+def _pct(m: dict, s: dict, k: str) -> str:
+    return f"{100 * m[k]:.1f} ± {100 * s[k]:.1f}"
+
+
+def results_table(metrics: dict) -> str:
+    """The markdown table: whole-event and per-slot accuracy, ours beside the published figures."""
+    n = metrics["protocol"]
+    lines = [f"Held-out sessions: {n['folds']}-fold cross-validation by session (stratified by class file), "
+             f"{n['split_seeds']} split seed(s); mean ± std over {n['folds'] * n['split_seeds']} folds; "
+             f"{n['sessions']} sessions, {n['windows']} windows.", "",
+             "| model | features | decoder | whole event | " + " | ".join(SLOTS) + " |",
+             "|---|---|---|---|" + "---|" * len(SLOTS)]
+    for name, whole, slot in PUBLISHED:
+        lines.append(f"| {name} | | | {whole} | " + " | ".join([slot] * len(SLOTS)) + " |")
+    b = metrics["baseline_majority"]
+    lines.append("| majority combination (ours) | — | — | " + " | ".join(_pct(b["mean"], b["std"], k) for k in
+                                                                      ["whole", *SLOTS]) + " |")
+    for key, r in metrics["configs"].items():
+        fs, dec = key.split("/")
+        best = " **(best)**" if key == metrics["best"] else ""
+        lines.append(f"| slot encoder{best} | {fs} | {DECODER_NAMES[dec]} | "
+                     + " | ".join(_pct(r["mean"], r["std"], k) for k in ["whole", *SLOTS]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _confusion_plots(out_dir: Path, true: np.ndarray, pred: np.ndarray) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    for i, slot in enumerate(SLOTS):
+        labels = sorted(set(true[:, i]) | set(pred[:, i]))
+        lut = {v: j for j, v in enumerate(labels)}
+        cm = np.zeros((len(labels), len(labels)), int)
+        for t, p in zip(true[:, i], pred[:, i]):
+            cm[lut[t], lut[p]] += 1
+        fig, ax = plt.subplots(figsize=(1.2 + 0.8 * len(labels), 1.0 + 0.8 * len(labels)))
+        ax.imshow(cm / np.maximum(cm.sum(1, keepdims=True), 1), cmap="Blues", vmin=0, vmax=1)
+        for (r, c), v in np.ndenumerate(cm):
+            ax.text(c, r, str(v), ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right")
+        ax.set_yticks(range(len(labels)), labels)
+        ax.set_xlabel("predicted")
+        ax.set_ylabel("true")
+        ax.set_title(f"{slot} (held-out, acc {np.trace(cm) / max(cm.sum(), 1):.3f})")
+        fig.tight_layout()
+        path = out_dir / f"confusion_{slot}.png"
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100)
+        plt.close(fig)
+        files.append(path.name)
+    return files
+
+
+def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
+    """Cross-validate the slot model on ``data_path``, train the best configuration, write reports.
+
+    Args:
+        data_path: an ``ecat_learning`` XML file or folder of them.
+        cfg: the task config (``tasks/task/events.yaml``): folds, split_seeds, feature_sets,
+            decoders, hparams, progress.
+        out_dir: where ``model/``, ``metrics.json``, ``results.md`` and the confusion PNGs go.
+        seed: base seed of the fold splits and of training.
+
+    Returns:
+        A summary dict (best configuration, its mean scores, paths, seconds).
+    """
+    t0 = time.perf_counter()
+    cfg = {**_DEFAULTS, **{k: v for k, v in dict(cfg or {}).items() if k != "name"}}
+    unknown = set(cfg) - set(_DEFAULTS)
+    if unknown:
+        raise InputError(f"unknown events option(s) {sorted(unknown)}; expected some of {sorted(_DEFAULTS)}")
+    for fs in cfg["feature_sets"]:
+        if fs not in FEATURE_SETS:
+            raise InputError(f"unknown feature set {fs!r}; expected some of {', '.join(FEATURE_SETS)}")
+    for dec in cfg["decoders"]:
+        if dec not in DECODERS:
+            raise InputError(f"unknown decoder {dec!r}; expected some of {', '.join(DECODERS)}")
+    hp = EventHParams.from_dict(cfg["hparams"])
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    sessions = [s for s in read_sessions(data_path) if s.events]
+    if len(sessions) < int(cfg["folds"]):
+        raise InputError(f"{len(sessions)} labelled sessions, fewer than folds={cfg['folds']}", data_path)
+    both = {s.key: session_features(s, "both") for s in sessions}
+    n_qual = len(feature_names("qual"))
+    cols = {"qual": slice(0, n_qual), "quant": slice(n_qual, None), "both": slice(None)}
+    windows = {fs: make_windows(sessions, fs, hp.context, hp.steps, {k: v[:, cols[fs]] for k, v in both.items()},
+                                hp.session_steps) for fs in cfg["feature_sets"]}
+
+    configs = [(fs, dec) for fs in cfg["feature_sets"] for dec in cfg["decoders"]]
+    runs: dict[str, list[dict]] = {f"{fs}/{dec}": [] for fs, dec in configs}
+    held: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {k: [] for k in runs}
+    base_runs: list[dict] = []
+    jobs = [(ss, k) for ss in range(int(cfg["split_seeds"])) for k in range(int(cfg["folds"]))]
+    bar = None
+    if cfg["progress"]:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs) * len(configs), desc="events CV", leave=False)
+    for ss, k in jobs:
+        fold = session_folds(sessions, int(cfg["folds"]), seed + ss)
+        for fs in cfg["feature_sets"]:
+            w = windows[fs]
+            test = np.array([fold[s] == k for s in w.session])
+            tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
+            trained: dict[str, EventModel] = {}
+            for dec in cfg["decoders"]:
+                loss = _training_loss(dec)  # crf and crf_seq share one joint-trained model
+                if loss not in trained:
+                    trained[loss] = EventModel.fit(tr, fs, hp, loss, seed=seed + 1000 * ss + k)
+                pred = trained[loss].predict(te, dec)
+                runs[f"{fs}/{dec}"].append({"split_seed": seed + ss, "fold": k, **scores(pred, te.labels)})
+                held[f"{fs}/{dec}"].append((te.labels, pred))
+                if bar is not None:
+                    bar.update()
+        w = windows[cfg["feature_sets"][0]]
+        test = np.array([fold[s] == k for s in w.session])
+        tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
+        base_runs.append({"split_seed": seed + ss, "fold": k, **scores(_majority(tr, te), te.labels)})
+    if bar is not None:
+        bar.close()
+    summaries = {key: _summary(r) for key, r in runs.items()}
+    best = max(summaries, key=lambda key: summaries[key]["mean"]["whole"])
+    cv_seconds = time.perf_counter() - t0
+
+    fs, dec = best.split("/")
+    t1 = time.perf_counter()
+    final = EventModel.fit(windows[fs], fs, hp, _training_loss(dec), seed=seed, progress=bool(cfg["progress"]))
+    final.decoder = dec
+    train_seconds = time.perf_counter() - t1
+    final.save(out_dir / "model")
+    true = np.concatenate([t for t, _ in held[best]])
+    pred = np.concatenate([p for _, p in held[best]])
+    plots = _confusion_plots(out_dir, true, pred)
+    metrics = {
+        "format": "lfo.events.metrics/1",
+        "protocol": {"split": "by session, stratified by class file", "folds": int(cfg["folds"]),
+                     "split_seeds": int(cfg["split_seeds"]), "seed": seed, "sessions": len(sessions),
+                     "windows": int(len(windows[fs].labels)), "data": str(data_path)},
+        "hparams": vars(hp), "configs": summaries, "baseline_majority": _summary(base_runs), "best": best,
+        "final_model": {"path": "model", "feature_set": fs, "decoder": dec, "train_seconds": train_seconds,
+                        "loss_history": final.history, "allowed_combinations": len(final.combos)},
+        "confusion_png": plots, "cv_seconds": cv_seconds,
+    }
+    write_json(out_dir / "metrics.json", metrics)
+    write_text(out_dir / "results.md", results_table(metrics))
+    return {"best": best, "whole": summaries[best]["mean"]["whole"],
+            "slots": {s: summaries[best]["mean"][s] for s in SLOTS}, "out": str(out_dir),
+            "seconds": time.perf_counter() - t0}

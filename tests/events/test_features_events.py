@@ -1,0 +1,104 @@
+"""Support plane, face repair and hand/block relations of the event features."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from events_synth import BLOCK, UP, face_corners, session_frames
+from lfo.capture.ecat_learning import LearningSession
+from lfo.features.events import (FEATURE_SETS, clean_faces, estimate_plane, feature_names, scene_tracks,
+                                 session_features, usable_faces)
+
+
+def _session(prep="To", seed=0, noise=0.0):
+    rigs, glyphs = session_frames(prep, np.random.default_rng(seed), noise=noise)
+    return LearningSession(file=__import__("pathlib").Path("syn.xml"), name="s", rig=rigs, glyphs=glyphs)
+
+
+def test_plane_normal_and_height_recovered():
+    s = _session(noise=0.002)
+    plane = estimate_plane(usable_faces(s.glyphs), s.rig)
+    assert np.degrees(np.arccos(abs(plane.ez @ UP))) < 2.0
+    assert plane.ez @ UP > 0  # up, against gravity
+    heights = plane.project(s.glyphs.mean(axis=-2))[..., 2]
+    assert np.median(heights) == pytest.approx(BLOCK / 2, abs=0.01)  # glyph centres at mid-height
+
+
+def test_plane_orientation_flips_to_up_with_rig_side():
+    s = _session()
+    plane = estimate_plane(usable_faces(s.glyphs), s.rig)
+    shoulders = s.rig[:, 1] - plane.origin
+    assert (shoulders @ plane.ez > 0).all()
+
+
+def test_bad_depth_corners_repaired():
+    truth = np.stack([[face_corners(0.1 * i, 0.0), face_corners(0.4, 0.3)] for i in range(6)])
+    g = truth.copy()
+    g[1, 0, 2, 2] += 2.0  # one corner sees the background
+    g[2, 0, 2:, 2] += 2.0  # two adjacent corners do
+    g[3, 1, :, :] = np.nan  # unusable face
+    faces, edge_only = clean_faces(g)
+    np.testing.assert_allclose(faces[1, 0], truth[1, 0], atol=1e-9)  # parallelogram completion
+    assert edge_only[2, 0] and not edge_only[1, 0]
+    fixed = usable_faces(g)
+    np.testing.assert_allclose(fixed[2, 0], truth[2, 0], atol=1e-6)  # completed with the neighbours' normal
+    assert np.isnan(fixed[3, 1]).all()
+
+
+def test_tracks_follow_the_push():
+    s = _session("To", seed=3, noise=0.001)
+    tr, _ = scene_tracks(s)
+    d = np.linalg.norm(tr.blocks[:, 0, :2] - tr.blocks[:, 1, :2], axis=1)
+    assert d[0] == pytest.approx(4.5 * BLOCK, abs=0.02) and d[-1] == pytest.approx(1.6 * BLOCK, abs=0.02)
+    assert tr.hand_index == 4  # the left hand is the active one
+    speed1 = np.linalg.norm(np.diff(tr.blocks[:, 1, :2], axis=0), axis=1)
+    assert speed1.max() < 0.003  # the static block stays put
+
+
+def test_qualitative_relations_of_a_push_towards():
+    s = _session("To", seed=5)
+    names = feature_names("qual")
+    f = session_features(s, "qual")
+    mid = slice(20, 40)
+    q1 = f[mid, names.index("b0-b1.qtc1")]
+    assert (q1 == -1).mean() > 0.8  # block 0 moves towards block 1
+    assert f[mid, names.index("b0.mos")].mean() > 0.8 and f[mid, names.index("b1.mos")].mean() < 0.2
+    assert (f[mid, names.index("hand.ahead_of_b0")] == -1).mean() > 0.8  # hand behind: a push
+    away = session_features(_session("From", seed=5), "qual")
+    assert (away[mid, names.index("b0-b1.qtc1")] == 1).mean() > 0.8
+
+
+@pytest.mark.parametrize("fs", FEATURE_SETS)
+def test_feature_names_match_columns(fs):
+    f = session_features(_session(), fs)
+    assert f.shape[1] == len(feature_names(fs)) and f.dtype == np.float32 and np.isfinite(f).all()
+
+
+def test_unknown_feature_set():
+    with pytest.raises(ValueError, match="qual, quant, both"):
+        feature_names("fancy")
+
+
+def test_real_sessions_blocks_rest_on_the_estimated_plane(real_learning):
+    """Not true by construction: a wrong normal would make moving blocks rise and sink, and hands dip."""
+    from lfo.capture.ecat_learning import HAND_JOINTS, read_sessions
+    from lfo.features.events import face_frames
+
+    spread, hands_above, tilts = [], [], []
+    for s in read_sessions(real_learning):
+        g = usable_faces(s.glyphs)
+        plane = estimate_plane(g, s.rig)
+        c, n, _, _ = face_frames(g)
+        h = plane.project(c - n * BLOCK / 2)[..., 2]  # (T, 2) centre heights
+        h = h[:, np.isfinite(h).any(0)]
+        q = np.nanpercentile(h, [25, 75], axis=0)
+        spread.append(np.max(q[1] - q[0]))
+        hand = plane.project(s.rig[:, list(HAND_JOINTS)])[..., 2]
+        hands_above.append(np.nanmean(hand > 0))
+        tilts.append(np.degrees(np.arccos(plane.ez[1])))  # angle from the camera's +y (up)
+    # centres keep their height (to a third of a block; rolling cubes rise a little) while blocks travel
+    # ~0.5 m: a normal 20 degrees off would make that 0.17 m
+    assert np.median(spread) < 0.05
+    assert np.nanmedian(hands_above) > 0.99
+    assert max(tilts) < 45
