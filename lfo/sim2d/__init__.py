@@ -1,1 +1,6 @@
-"""sim2d layer; see ../shared/docs/architecture.md."""
+"""The 2-D simulator: a table, two square blocks, legal straight slides, frames at capture rate."""
+
+from lfo.sim2d.simulator import Sim2D, measure_speed
+from lfo.sim2d.table import Table, random_layout, random_layouts
+
+__all__ = ["Sim2D", "Table", "measure_speed", "random_layout", "random_layouts"]

@@ -1,0 +1,161 @@
+"""What every agent shares: the interface, one episode's bookkeeping, and candidate moves.
+
+An agent performs one layout with ``perform(layout, model, sim, rng, time_budget)`` and
+returns a performed :class:`Demonstration` (steps with the progress after each, the planner's
+name, the wall time). ``model`` is anything with the incremental progress API
+(``begin`` / ``extend`` / ``score_poses``): a learned ProgressModel or ``RuleProgress``.
+
+The speed of search agents comes from :meth:`Episode.score`: all candidate moves of a step are
+checked by the simulator in one vectorised call and scored by the model in one ``extend`` call.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lfo.actions import sentence_for
+from lfo.capture.configs import Layout
+from lfo.capture.trajectory import Demonstration, Step
+from lfo.sim2d import Sim2D
+from lfo.sim2d.grid import QualitativeGrid
+
+
+class Agent:
+    """Base class: subclasses set ``name`` and implement :meth:`perform`."""
+
+    name: str = "agent"
+    #: True for agents that learn a policy (they train in :meth:`fit` before performing).
+    learns: bool = False
+
+    def perform(self, layout: Layout, model, sim: Sim2D, rng: np.random.Generator,
+                time_budget: float | None = None) -> Demonstration:
+        """Perform ``model.action`` from ``layout``; stop when nothing gains or the budget ends."""
+        raise NotImplementedError(f"{type(self).__name__} must implement perform()")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+@dataclass
+class Scored:
+    """Candidate moves of one step: legal targets, their progress and model states."""
+
+    targets: np.ndarray  # (M, 3) legal targets only
+    progress: np.ndarray  # (M,)
+    states: object  # the model's batched states (padded continuations)
+    lengths: np.ndarray  # (M,) frames of each move
+
+
+@dataclass
+class Episode:
+    """One demonstration in the making: poses, model state, steps taken, progress so far."""
+
+    poses: np.ndarray
+    moving: int
+    model: object
+    sim: Sim2D
+    state: object = None
+    progress: float = 0.0
+    steps: list[Step] = field(default_factory=list)
+    start: np.ndarray = None
+    t0: float = field(default_factory=time.perf_counter)
+
+    @classmethod
+    def begin(cls, layout: Layout, model, sim: Sim2D) -> "Episode":
+        poses = np.array(layout.blocks, float)
+        state = model.begin(poses[None], int(layout.moving))
+        return cls(poses, int(layout.moving), model, sim, state, float(np.asarray(state.progress).reshape(-1)[0]),
+                   start=poses.copy())
+
+    @property
+    def static(self) -> np.ndarray:
+        return self.poses[1 - self.moving]
+
+    @property
+    def mover(self) -> np.ndarray:
+        return self.poses[self.moving]
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def score(self, targets: np.ndarray) -> Scored:
+        """Drop illegal targets, then score all legal moves with one ``extend`` call."""
+        targets = np.atleast_2d(np.asarray(targets, float))
+        ok = self.sim.check_moves(self.poses, self.moving, targets)
+        legal = targets[ok]
+        if len(legal) == 0:
+            return Scored(legal, np.zeros(0), None, np.zeros(0, int))
+        segs, n = self.sim.move_frames(self.poses, self.moving, legal)
+        prog, states = self.model.extend(self.state, segs)
+        return Scored(legal, np.asarray(prog, float), states, n)
+
+    def fork(self) -> "Episode":
+        """A copy that can be advanced independently (for look-ahead)."""
+        return Episode(self.poses.copy(), self.moving, self.model, self.sim, self.state, self.progress,
+                       list(self.steps), self.start, self.t0)
+
+    def exact(self, scored: Scored, index: int) -> tuple[float, object]:
+        """Progress and state of candidate ``index`` on its own frames.
+
+        The scoring batch padded short moves with a rest at the target; the exact state is
+        recomputed unless the move was already the longest (then the batch's state is exact).
+        """
+        if scored.lengths[index] == scored.lengths.max():
+            return float(scored.progress[index]), scored.states.select(index)
+        segs, _ = self.sim.move_frames(self.poses, self.moving, scored.targets[index][None])
+        p, state = self.model.extend(self.state, segs)
+        return float(p[0]), state
+
+    def commit(self, target: np.ndarray, progress: float, state) -> None:
+        """Perform the move to ``target`` whose exact ``progress`` and model ``state`` are known."""
+        self.state, self.progress = state, float(progress)
+        self.poses = self.poses.copy()
+        self.poses[self.moving] = np.asarray(target, float)
+        self.steps.append(Step(self.moving, tuple(float(v) for v in target), True, float(progress)))
+
+    def demonstration(self, planner: str) -> Demonstration:
+        action = getattr(self.model, "action", None)
+        return self.sim.demonstration(
+            self.start, self.moving, self.steps, action=action, sentence=sentence_for(action) if action else None,
+            planner=planner, seconds=round(self.elapsed(), 6),
+        )
+
+
+# --------------------------------------------------------------------------- candidates
+
+
+def continuous_candidates(ep: Episode, rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` target poses where a useful move is likely to end.
+
+    A mixture, in block sizes ``bs``: rings around the static block (1.1-6 bs, any bearing),
+    Gaussians around the mover (σ = 2 bs and 0.6 bs, for long and fine moves) and a few uniform
+    over the table. Half keep the mover's yaw, half draw a new one. (The original drew from one
+    Gaussian with σ = 2 m on the static block: nearly uniform over the table.)
+    """
+    bs = ep.sim.block_size
+    ext = np.array(ep.sim.table.extent)
+    k = [int(n * 0.45), int(n * 0.25), int(n * 0.2)]
+    k.append(n - sum(k))
+    ang = rng.uniform(-math.pi, math.pi, k[0])
+    rad = rng.uniform(1.1, 6.0, k[0]) * bs
+    ring = ep.static[:2] + rad[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
+    far = ep.mover[:2] + rng.normal(0, 2 * bs, (k[1], 2))
+    near = ep.mover[:2] + rng.normal(0, 0.6 * bs, (k[2], 2))
+    uni = rng.uniform(ext[:2], ext[2:], (k[3], 2))
+    xy = np.concatenate([ring, far, near, uni])
+    yaw = np.where(rng.random(n) < 0.5, ep.mover[2], rng.uniform(-math.pi / 4, math.pi / 4, n))
+    return np.column_stack([xy, yaw])
+
+
+def discrete_candidates(ep: Episode, grid: QualitativeGrid | None = None) -> np.ndarray:
+    """Every cell of the qualitative grid around the static block."""
+    grid = grid or QualitativeGrid(block_size=ep.sim.block_size)
+    return grid.targets(ep.static)
+
+
+def over_budget(ep: Episode, time_budget: float | None) -> bool:
+    return time_budget is not None and ep.elapsed() >= time_budget

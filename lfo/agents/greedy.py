@@ -1,0 +1,60 @@
+"""Greedy search: each step, score many candidate moves at once and take the best gain.
+
+Continuous: candidates drawn around useful places (:func:`continuous_candidates`). Discrete:
+every cell of the qualitative grid around the static block. Stops when no candidate gains more
+than ``min_gain`` (after ``patience`` moves that did not beat the best so far, which lets it leave
+a start a learned progress function rates higher than the first moves), when progress reaches
+``target``, after ``max_steps`` or at the time budget. The demonstration returned ends at its
+best progress: moves after it are dropped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfo.agents.base import Agent, Episode, continuous_candidates, discrete_candidates, over_budget
+
+
+class GreedyAgent(Agent):
+    """Greedy search over candidate moves.
+
+    Args:
+        discrete: use the qualitative grid instead of sampled continuous targets.
+        candidates: continuous candidates per step.
+        max_steps: most moves per demonstration.
+        min_gain: a step must gain more than this.
+        target: stop once progress reaches this.
+        patience: moves taken without beating the best progress before giving up.
+    """
+
+    def __init__(self, discrete: bool = False, candidates: int = 128, max_steps: int = 10,
+                 min_gain: float = 0.005, target: float = 0.98, patience: int = 2):
+        self.discrete = discrete
+        self.candidates = int(candidates)
+        self.max_steps = int(max_steps)
+        self.min_gain = float(min_gain)
+        self.target = float(target)
+        self.patience = int(patience)
+        self.name = "greedy-discrete" if discrete else "greedy-continuous"
+
+    def propose(self, ep: Episode, rng: np.random.Generator) -> np.ndarray:
+        return discrete_candidates(ep) if self.discrete else continuous_candidates(ep, rng, self.candidates)
+
+    def perform(self, layout, model, sim, rng, time_budget=None):
+        ep = Episode.begin(layout, model, sim)
+        best, best_len, waited = ep.progress, 0, 0
+        while len(ep.steps) < self.max_steps and best < self.target and not over_budget(ep, time_budget):
+            scored = ep.score(self.propose(ep, rng))
+            if len(scored.progress) == 0:
+                break
+            i = int(np.argmax(scored.progress))
+            prog, state = ep.exact(scored, i)  # the move's own frames, without the padding rest
+            ep.commit(scored.targets[i], prog, state)
+            if prog > best + self.min_gain:
+                best, best_len, waited = prog, len(ep.steps), 0
+            else:
+                waited += 1
+                if waited > self.patience:
+                    break
+        del ep.steps[best_len:]
+        return ep.demonstration(self.name)

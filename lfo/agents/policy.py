@@ -1,0 +1,177 @@
+"""What the policy-gradient agents share: small torch MLPs, the env they train in, acting.
+
+The policies act in ``lfo/Slide2D-v0`` exactly as any user's agent would (continuous Box or
+discrete grid actions) and take its reward (the progress gain). After training, ``perform``
+runs the policy's most likely action each step.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import torch
+from gymnasium.wrappers import TimeLimit
+from torch import nn
+
+from lfo.agents.base import Agent
+from lfo.envs.slide2d_v0 import Slide2DEnv
+
+
+def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:
+    """Two tanh hidden layers; a small last layer so the policy starts near uniform."""
+    net = nn.Sequential(nn.Linear(n_in, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh(),
+                        nn.Linear(hidden, n_out))
+    with torch.no_grad():
+        net[-1].weight.mul_(0.01)
+        net[-1].bias.zero_()
+    return net
+
+
+class GaussianPolicy(nn.Module):
+    """Mean ``tanh(mlp(obs))`` in [-1, 1]^3, a learned state-independent log std."""
+
+    def __init__(self, n_obs: int, n_act: int, hidden: int = 64, log_std: float = math.log(0.4)):
+        super().__init__()
+        self.mu = mlp(n_obs, n_act, hidden)
+        self.log_std = nn.Parameter(torch.full((n_act,), log_std))
+
+    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
+        return torch.distributions.Independent(torch.distributions.Normal(torch.tanh(self.mu(obs)),
+                                                                          self.log_std.exp()), 1)
+
+    def mode(self, obs: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(self.mu(obs))
+
+
+class CategoricalPolicy(nn.Module):
+    """Logits over the discrete grid cells."""
+
+    def __init__(self, n_obs: int, n_act: int, hidden: int = 64):
+        super().__init__()
+        self.logits = mlp(n_obs, n_act, hidden)
+
+    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
+        return torch.distributions.Categorical(logits=self.logits(obs))
+
+    def mode(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.logits(obs).argmax(-1)
+
+
+class PolicyAgent(Agent):
+    """Base of the policy-gradient agents: builds the env, trains on it, performs with the policy.
+
+    Args:
+        discrete: discrete grid actions (categorical policy) instead of continuous (Gaussian).
+        hidden: width of the MLPs.
+        lr: Adam learning rate.
+        gamma: discount (default: the subclass's ``default_gamma``).
+        batch: episodes per update.
+        max_moves: moves per episode (the TimeLimit).
+        train_seconds: default training budget when ``perform`` finds the agent untrained.
+        seed: seed of the networks and the training layouts.
+    """
+
+    learns = True
+    kind = "pg"
+    default_gamma = 0.99
+
+    def __init__(self, discrete: bool = False, hidden: int = 64, lr: float = 3e-3, gamma: float | None = None,
+                 batch: int = 16, max_moves: int = 10, train_seconds: float = 60.0, seed: int = 0):
+        self.discrete = bool(discrete)
+        self.hidden, self.lr = int(hidden), float(lr)
+        self.gamma = float(self.default_gamma if gamma is None else gamma)
+        self.batch, self.max_moves = int(batch), int(max_moves)
+        self.train_seconds, self.seed = float(train_seconds), int(seed)
+        self.name = f"{self.kind}-{'discrete' if discrete else 'continuous'}"
+        self.policy = None
+        self.curve: list[dict] = []
+        self._model_id = None
+
+    def make_env(self, model, sim) -> TimeLimit:
+        env = Slide2DEnv(action=model.action, progress=model, discrete=self.discrete, speed=sim.speed,
+                         table=sim.table.extent, block_size=sim.block_size)
+        return TimeLimit(env, max_episode_steps=self.max_moves)
+
+    def build(self, env) -> None:
+        torch.manual_seed(self.seed)
+        n_obs = env.observation_space.shape[0]
+        if self.discrete:
+            self.policy = CategoricalPolicy(n_obs, env.action_space.n, self.hidden)
+        else:
+            self.policy = GaussianPolicy(n_obs, env.action_space.shape[0], self.hidden)
+        self.value = mlp(n_obs, 1, self.hidden)
+
+    def fit(self, model, sim, seconds: float | None = None, max_episodes: int | None = None,
+            progress_bar: bool = False) -> list[dict]:
+        """Train on the env with ``model``'s reward for ``seconds``; return the average-return curve."""
+        torch.set_num_threads(1)
+        env = self.make_env(model, sim)
+        self.build(env)
+        self.curve = self.train(env, float(seconds if seconds is not None else self.train_seconds), max_episodes,
+                                progress_bar)
+        self._model_id = id(model)
+        return self.curve
+
+    def train(self, env, seconds: float, max_episodes: int | None, progress_bar: bool) -> list[dict]:
+        raise NotImplementedError(f"{type(self).__name__} must implement train()")
+
+    def act(self, obs: np.ndarray, sample: bool = True):
+        """One action (and its log-probability tensor when sampling)."""
+        o = torch.as_tensor(obs, dtype=torch.float32)
+        if not sample:
+            with torch.no_grad():
+                a = self.policy.mode(o)
+            return (int(a) if self.discrete else a.numpy()), None
+        d = self.policy.dist(o)
+        a = d.sample()
+        return (int(a) if self.discrete else a.numpy()), d.log_prob(a)
+
+    def perform(self, layout, model, sim, rng, time_budget=None):
+        """Run the trained policy's most likely action per move (trains first if untrained)."""
+        if self.policy is None or self._model_id != id(model):
+            self.fit(model, sim)
+        t0 = time.perf_counter()
+        env = self.make_env(model, sim)
+        obs, info = env.reset(seed=int(rng.integers(2**31)), options={"layout": layout})
+        stalls = 0
+        while True:
+            a, _ = self.act(obs, sample=False)
+            obs, r, term, trunc, info = env.step(a)
+            stalls = stalls + 1 if info["progress_gain"] <= 1e-4 else 0
+            if term or trunc or stalls >= 2 or (time_budget and time.perf_counter() - t0 > time_budget):
+                break
+        return env.unwrapped.demonstration(self.name, seconds=round(time.perf_counter() - t0, 6))
+
+    def state_dict(self) -> dict:
+        """Policy and value weights (for ``torch.save``; load with ``weights_only=True``)."""
+        return {"policy": self.policy.state_dict(), "value": self.value.state_dict()}
+
+
+def rollout(agent: PolicyAgent, env, seed: int):
+    """One sampled episode: lists of obs, log-probs, rewards, next obs, terminated flags."""
+    obs, _ = env.reset(seed=seed)
+    traj = {"obs": [], "logp": [], "rew": [], "next": [], "term": []}
+    done = False
+    while not done:
+        a, logp = agent.act(obs, sample=True)
+        nxt, r, term, trunc, _ = env.step(a)
+        traj["obs"].append(obs)
+        traj["logp"].append(logp)
+        traj["rew"].append(r)
+        traj["next"].append(nxt)
+        traj["term"].append(term)
+        obs, done = nxt, term or trunc
+    return traj
+
+
+def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
+    """Load weights saved from :meth:`PolicyAgent.state_dict` into ``agent`` for ``model``."""
+    env = agent.make_env(model, sim)
+    agent.build(env)
+    sd = torch.load(path, weights_only=True)
+    agent.policy.load_state_dict(sd["policy"])
+    agent.value.load_state_dict(sd["value"])
+    agent._model_id = id(model)
+    return agent

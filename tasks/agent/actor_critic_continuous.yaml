@@ -1,0 +1,9 @@
+# Agent option "actor_critic_continuous" (lfo.agents.make("actor_critic_continuous", **params)).
+name: actor_critic_continuous
+params:
+  hidden: 64            # MLP width
+  lr: 0.003             # Adam learning rate
+  gamma: 0.99
+  batch: 16             # episodes per update
+  max_moves: 10         # moves per episode (TimeLimit)
+  train_seconds: 60.0   # training budget when perform finds it untrained

@@ -1,0 +1,7 @@
+# Agent option "greedy_continuous" (lfo.agents.make("greedy_continuous", **params)).
+name: greedy_continuous
+params:
+  candidates: 128       # sampled target poses scored per move
+  max_steps: 10         # most moves per demonstration
+  min_gain: 0.005       # stop when no move gains more than this
+  target: 0.98          # stop once progress reaches this

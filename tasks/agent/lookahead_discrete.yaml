@@ -1,0 +1,7 @@
+# Agent option "lookahead_discrete" (lfo.agents.make("lookahead_discrete", **params)).
+name: lookahead_discrete
+params:
+  width: 4
+  max_steps: 10
+  min_gain: 0.005
+  target: 0.98

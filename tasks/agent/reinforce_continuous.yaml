@@ -1,0 +1,9 @@
+# Agent option "reinforce_continuous" (lfo.agents.make("reinforce_continuous", **params)).
+name: reinforce_continuous
+params:
+  hidden: 64            # MLP width
+  lr: 0.003             # Adam learning rate
+  gamma: 0.5            # short horizon: see lfo/agents/reinforce.py
+  batch: 16             # episodes per update
+  max_moves: 10         # moves per episode (TimeLimit)
+  train_seconds: 60.0   # training budget when perform finds it untrained
