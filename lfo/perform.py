@@ -1,7 +1,9 @@
 """``python -m lfo.perform task=around configs=FILE out=DIR [agent=NAME]``: perform an action.
 
 The agent performs the task on each configuration of an ``lfo.configs/1`` file (or on ``n``
-random layouts from ``seed``) in the 2-D simulator, with the trained progress function of
+random layouts from ``seed``): it plans in the 2-D simulator and, with ``sim=3d``, each step
+is then slid by the hand in MuJoCo physics (``to`` = the pose physics reached, ``frames`` =
+what the camera saw), with the trained progress function of
 ``artifacts/<task>/progress`` as its reward (``reward=rules`` uses the geometric
 ``RuleProgress`` instead), and writes ``DIR/trajectories.json`` (``lfo.trajectory/1``, one per
 configuration, each with the wall time it took in ``seconds``).
@@ -66,10 +68,27 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
     return demos
 
 
+def execute_in_physics(demos: list, table: Table) -> list:
+    """Slide every planned step with the hand in one MuJoCo scene; time counts the physics too."""
+    import time
+
+    from lfo.sim3d.physics import execute_demonstration
+    from lfo.sim3d.scene import Scene
+
+    scene = Scene.build(table=table.extent, block_size=table.block_size)
+    out = []
+    for d in tqdm(demos, desc="execute in 3-D", disable=len(demos) < 5):
+        t0 = time.perf_counter()
+        d3 = execute_demonstration(d, scene)
+        d3.seconds = round((d.seconds or 0.0) + time.perf_counter() - t0, 4)
+        out.append(d3)
+    return out
+
+
 def main(cfg) -> int:
     action = parse_action(cfg.task.action)
-    if str(cfg.sim) != "2d":
-        raise InputError(f"sim={cfg.sim}: this command performs in the 2-D simulator (sim=2d)")
+    if str(cfg.sim) not in ("2d", "3d"):
+        raise InputError(f"sim={cfg.sim}: expected 2d (the 2-D simulator) or 3d (plan in 2-D, execute in MuJoCo)")
     out = Path(str(cfg.out)).expanduser().resolve()
     artifacts = Path(str(cfg.artifacts or f"artifacts/{cfg.task.name}")).expanduser().resolve()
     agent_name = str(cfg.planner or cfg.agent.name)
@@ -86,6 +105,8 @@ def main(cfg) -> int:
     demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
                             float(cfg.time_budget) if cfg.time_budget else None,
                             float(cfg.speed) if cfg.speed else None, artifacts / "policies")
+    if str(cfg.sim) == "3d":
+        demos = execute_in_physics(demos, table)
     save_trajectories(out / "trajectories.json", demos)
     print(f"{len(demos)} demonstrations of {action!r} by {agent_name} -> {out / 'trajectories.json'}")
     return 0

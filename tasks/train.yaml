@@ -2,7 +2,7 @@
 defaults:
   - task: ???            # closer | away | next_to | past | around | events
   - model: lstm          # progress model + classifier hyper-parameters (tasks/model/)
-  - agent: greedy_continuous   # the default agent (tasks/agent/)
+  - agent: lookahead_continuous   # the default agent (tasks/agent/): best score at < 1 s per demonstration
   - _self_
 
 data: null               # null = the embedded synthetic default set; or a folder/file of ECAT sessions

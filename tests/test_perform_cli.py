@@ -74,3 +74,18 @@ def test_unknown_agent_and_reward(tmp_path, monkeypatch, capsys):
     assert code == 2 and "greedy_continuous" in err
     code, err = run_inproc(["task=around", "out=o", "reward=vibes"], tmp_path, monkeypatch, capsys)
     assert code == 2 and "rules" in err
+
+
+def test_sim3d_executes_the_plan_in_physics(tmp_path):
+    """sim=3d: the same plans slid by the MuJoCo hand; `to` is where physics left the cube."""
+    r2 = run(["task=closer", "out=o2", "n=2", "seed=4", "reward=rules"], tmp_path)
+    r3 = run(["task=closer", "out=o3", "n=2", "seed=4", "reward=rules", "sim=3d"], tmp_path)
+    assert r2.returncode == 0 and r3.returncode == 0, r3.stderr
+    plans = load_trajectories(tmp_path / "o2" / "trajectories.json")
+    done = load_trajectories(tmp_path / "o3" / "trajectories.json")
+    for d2, d3 in zip(plans, done):
+        assert d3.sim == "3d" and d3.frames is not None and len(d3.frames) > len(d2.steps)
+        assert [s.ok for s in d3.steps] == [s.ok for s in d2.steps]
+        last2, last3 = np.array(d2.steps[-1].to), np.array(d3.steps[-1].to)
+        assert np.hypot(*(last3[:2] - last2[:2])) < 0.01  # nothing obstructs: within a centimetre
+        assert not np.array_equal(last2, last3)  # the pose physics reached, not the plan copied
