@@ -86,6 +86,9 @@ def execute_in_physics(demos: list, table: Table) -> list:
 
 
 def main(cfg) -> int:
+    from lfo.utils.seeding import set_threads
+
+    set_threads(cfg.get("threads", 1))
     action = parse_action(cfg.task.action)
     if str(cfg.sim) not in ("2d", "3d"):
         raise InputError(f"sim={cfg.sim}: expected 2d (the 2-D simulator) or 3d (plan in 2-D, execute in MuJoCo)")

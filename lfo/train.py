@@ -53,7 +53,7 @@ def train(cfg: DictConfig) -> dict:
     """Run the configured stages; return the summary that is also written to ``summary.json``."""
     from lfo.actions import parse_action
     from lfo.utils.atomic import write_json
-    from lfo.utils.seeding import seed_everything
+    from lfo.utils.seeding import seed_everything, set_threads
 
     if cfg.stage not in STAGES:
         raise InputError(f"stage={cfg.stage!r}: expected one of {', '.join(STAGES)}")
@@ -61,6 +61,7 @@ def train(cfg: DictConfig) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     seed_everything(cfg.seed)
+    set_threads(cfg.get("threads", 1))
     t0 = time.perf_counter()
     summary: dict = {"task": cfg.task.name, "seed": cfg.seed, "artifacts": str(out)}
 

@@ -8,6 +8,7 @@ defaults:
 data: null               # null = the embedded synthetic default set; or a folder/file of ECAT sessions
 features: both           # qual | quant | both
 seed: 0
+threads: 1               # torch CPU threads (0 = torch's default); small nets run fastest on one
 stage: all               # models | agents | all
 artifacts: null          # default artifacts/<task>/
 

@@ -33,7 +33,7 @@ def test_random_layouts_with_rule_reward(tmp_path):
     assert len(demos) == 3
     raw = json.loads((tmp_path / "out" / "trajectories.json").read_text())
     assert all(d["format"] == "lfo.trajectory/1" and d["seconds"] > 0 and d["action"] == "next_to" for d in raw)
-    assert all(d.planner == "greedy-continuous" and d.sim == "2d" and d.steps for d in demos)
+    assert all(d.planner == "lookahead-continuous" and d.sim == "2d" and d.steps for d in demos)
 
 
 def test_configs_file_and_agent_choice(tmp_path):
