@@ -40,8 +40,11 @@ def final_progress(model, demo) -> float | None:
 
 def render_batch(action: str, out: Path, demos: list, model, model_version: str, view: str = "3d",
                  inset: bool = True, sim: str = "3d", width: int = 640, height: int = 480,
-                 progress_bar: bool = True) -> dict:
+                 progress_bar: bool = True, captions: bool = True) -> dict:
     """Execute (``sim=3d``) and render each planned demonstration; write clips + manifest.
+
+    ``captions=False`` leaves the sentence off the frames: clips for the review app's
+    "which sentence" experiment must not show the answer.
 
     Returns:
         The manifest object (also written to ``out/manifest.json``).
@@ -77,10 +80,11 @@ def render_batch(action: str, out: Path, demos: list, model, model_version: str,
                 states = states_of(scene, demo.poses())
             shown.sentence = sentence
             cid = clip_id(action, i, demo.planner or "agent")
+            text = sentence if captions else None
             if view == "3d":
-                frames = render_states(renderer, states, sentence, inset=inset, moving=demo.moving)
+                frames = render_states(renderer, states, text, inset=inset, moving=demo.moving)
             else:
-                frames = (_topdown_frame(p, shown, sentence, width, height, topdown, caption) for p in shown.poses())
+                frames = (_topdown_frame(p, shown, text, width, height, topdown, caption) for p in shown.poses())
             n = write_clip(out / f"{cid}.mp4", frames, fps=shown.fps)
             manifest["clips"].append({
                 "id": cid, "file": f"{cid}.mp4", "action": action, "sentence": sentence, "layout": i,
@@ -138,7 +142,7 @@ def main(cfg) -> int:
                             float(cfg.speed) if cfg.speed else None, artifacts / "policies")
     t1 = time.perf_counter()
     manifest = render_batch(action, out, demos, model, version, str(cfg.view), bool(cfg.inset), str(cfg.sim),
-                            int(cfg.width), int(cfg.height))
+                            int(cfg.width), int(cfg.height), captions=bool(cfg.get("caption", True)))
     t2 = time.perf_counter()
     frames = sum(c["frames"] for c in manifest["clips"])
     print(f"{len(manifest['clips'])} clips ({frames} frames) of {action!r} by {agent_name} -> {out} "

@@ -4,7 +4,7 @@
 # sentence as caption and a top-down inset, plus out/manifest.json (lfo.clips/1).
 defaults:
   - task: ???                  # closer | away | next_to | past | around
-  - agent: greedy_continuous   # tasks/agent/<name>.yaml
+  - agent: lookahead_continuous   # tasks/agent/<name>.yaml (the same default as lfo.train)
   - _self_
 
 out: ???             # the clips folder (created); out/manifest.json lists the clips
@@ -17,6 +17,7 @@ planner: null        # alias of agent
 sim: 3d              # 3d = execute the plan in physics (to = the reached poses); 2d = as planned
 view: 3d             # 3d = the Kinect's view; topdown = the table seen from above
 inset: true          # top-down inset in the 3-D view
+caption: true        # the sentence on the frames; caption=false for the "which sentence" experiment
 time_budget: 5.0     # planning seconds per demonstration
 speed: null          # m/s; null = the model's measured speed
 width: 640

@@ -41,7 +41,7 @@ def test_render_command(tmp_path):
     clips = _check_manifest(tmp_path / "clips", 1, "3d")
     demo = Demonstration.from_json(clips[0]["trajectory"])
     assert len(demo.frames) > 30 and demo.steps and all(s.ok for s in demo.steps)
-    assert sorted(p.name for p in (tmp_path / "clips").iterdir()) == ["closer-000-greedy-continuous.mp4", "manifest.json"]
+    assert sorted(p.name for p in (tmp_path / "clips").iterdir()) == ["closer-000-lookahead-continuous.mp4", "manifest.json"]
 
 
 def test_render_batch_topdown_in_process(tmp_path):
@@ -61,3 +61,23 @@ def test_bad_render_options_one_line(tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "view" in proc.stderr
     assert not (tmp_path / "clips").exists()
+
+
+def test_caption_off_leaves_the_sentence_out(tmp_path):
+    """Clips for "which sentence" must not show the answer: caption=False draws no text band."""
+    import imageio.v3 as iio
+
+    from lfo.agents import make
+    from lfo.evaluate.rules import RuleProgress
+    from lfo.render import render_batch
+
+    model, sim = RuleProgress("past"), Sim2D(Table())
+    demos = [make("greedy_continuous").perform(random_layouts(1, 5)[0], model, sim, np.random.default_rng(0))]
+    for name, captions in (("with", True), ("without", False)):
+        render_batch("past", tmp_path / name, demos, model, "rules", view="topdown", sim="2d", width=160,
+                     height=120, progress_bar=False, captions=captions)
+    with_text = iio.imread(next((tmp_path / "with").glob("*.mp4")), index=0).astype(int)
+    without = iio.imread(next((tmp_path / "without").glob("*.mp4")), index=0).astype(int)
+    band = slice(120 - 28, 120)
+    assert np.abs(with_text[band] - without[band]).mean() > 5  # the caption band and its text
+    assert np.abs(with_text[:60] - without[:60]).mean() < 3  # the rest of the frame is the same
