@@ -7,14 +7,11 @@ Captured (frames) and performed (steps) trajectories are both accepted.
 
 from __future__ import annotations
 
-import json
-import sys
 
 from lfo.capture.trajectory import load_trajectories
 from lfo.models.classifier import ActionClassifier
-from lfo.models.cli_support import canonical_task_argv, model_folder, task_action, user_path
-from lfo.utils import atomic
-from lfo.utils.cli import fail, run_command
+from lfo.models.cli_support import run_task_command, model_folder, task_action, user_path
+from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.classes/1"
@@ -29,19 +26,9 @@ def main(cfg) -> int:
     preds = [{"index": i, "action": clf.classes[int(p.argmax())],
               "probabilities": {c: round(float(v), 6) for c, v in zip(clf.classes, p)}} for i, p in enumerate(proba)]
     result = {"format": FORMAT, "classes": list(clf.classes), "model_version": clf.version, "predictions": preds}
-    if cfg.get("out"):
-        atomic.write_json(user_path(cfg.out), result, indent=None)
-    else:
-        print(json.dumps(result))
+    emit_json(result, cfg.get("out"))
     return 0
 
 
-def _argv() -> list[str]:
-    try:
-        return canonical_task_argv(sys.argv[1:])
-    except InputError as exc:
-        fail(str(exc))
-
-
 if __name__ == "__main__":
-    raise SystemExit(run_command("classify", main, _argv()))
+    raise SystemExit(run_task_command("classify", main))

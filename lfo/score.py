@@ -8,14 +8,11 @@ Captured trajectories (frames, no steps) list the value at every frame.
 
 from __future__ import annotations
 
-import json
-import sys
 
 from lfo.capture.trajectory import Demonstration, load_trajectories
-from lfo.models.cli_support import canonical_task_argv, model_folder, task_action, user_path
+from lfo.models.cli_support import run_task_command, model_folder, task_action, user_path
 from lfo.models.progress import ProgressModel
-from lfo.utils import atomic
-from lfo.utils.cli import fail, run_command
+from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.scores/1"
@@ -42,19 +39,9 @@ def main(cfg) -> int:
     if model.action != action:
         raise InputError(f"the model scores {model.action!r}, not the requested {action!r}")
     result = score_demos(model, demos)
-    if cfg.get("out"):
-        atomic.write_json(user_path(cfg.out), result, indent=None)
-    else:
-        print(json.dumps(result))
+    emit_json(result, cfg.get("out"))
     return 0
 
 
-def _argv() -> list[str]:
-    try:
-        return canonical_task_argv(sys.argv[1:])
-    except InputError as exc:
-        fail(str(exc))
-
-
 if __name__ == "__main__":
-    raise SystemExit(run_command("score", main, _argv()))
+    raise SystemExit(run_task_command("score", main))

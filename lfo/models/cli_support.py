@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Sequence
 
@@ -21,6 +22,17 @@ def canonical_task_argv(argv: Sequence[str]) -> list[str]:
             a = "task=" + parse_action(a.split("=", 1)[1])
         out.append(a)
     return out
+
+
+def run_task_command(config_name: str, main) -> int:
+    """``run_command`` for a command with ``task=``: aliases (toward, next) become the canonical action."""
+    from lfo.utils.cli import fail, run_command
+
+    try:
+        argv = canonical_task_argv(sys.argv[1:])
+    except InputError as exc:
+        fail(str(exc))
+    return run_command(config_name, main, argv)
 
 
 def task_action(cfg) -> str | None:

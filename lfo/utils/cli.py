@@ -26,6 +26,18 @@ def fail(message: str, code: int = 2) -> None:
     raise SystemExit(code)
 
 
+def emit_json(obj, out=None) -> None:
+    """Write ``obj`` as JSON to ``out`` (atomically, relative to the user's cwd) or print it."""
+    import json
+
+    from lfo.utils.atomic import write_json
+
+    if out:
+        write_json(Path(str(out)).expanduser().resolve(), obj, indent=None)
+    else:
+        sys.stdout.write(json.dumps(obj, allow_nan=False) + "\n")
+
+
 def compose_config(config_name: str, overrides: Sequence[str]) -> DictConfig:
     """Compose ``tasks/<config_name>.yaml`` with ``overrides``; raise InputError if they are bad."""
     from hydra import compose, initialize_config_dir
