@@ -1,8 +1,9 @@
 # Agent option "lookahead_continuous" (lfo.agents.make("lookahead_continuous", **params)).
 name: lookahead_continuous
 params:
-  width: 4              # beams kept per level
+  width: 6              # beams kept per level
   candidates: 96        # sampled target poses per beam and level
   max_steps: 10
   min_gain: 0.005
   target: 0.98
+  patience: 3           # levels without a new best before giving up (around/past need detours)

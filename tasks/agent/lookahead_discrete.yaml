@@ -5,3 +5,4 @@ params:
   max_steps: 10
   min_gain: 0.005
   target: 0.98
+  patience: 3           # levels without a new best before giving up (around/past need detours)
