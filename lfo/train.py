@@ -113,13 +113,24 @@ def _plain(obj):
     return repr(obj)
 
 
+def headline(stage: dict) -> dict:
+    """A stage's headline figures: its own ``headline``, else its ``targets`` (value, target, met)."""
+    if stage.get("headline"):
+        return stage["headline"]
+    out = {}
+    for key, t in (stage.get("targets") or {}).items():
+        if isinstance(t, dict) and "value" in t:
+            out[f"{key} (target {t.get('target')})"] = f"{t['value']:.3g} {'met' if t.get('met') else 'NOT met'}"
+    return out
+
+
 def print_summary(summary: dict) -> None:
     """The closing table a user reads: the headline figure of each stage."""
     rows = [("task", summary["task"]), ("artifacts", summary["artifacts"])]
     if "data" in summary:
         rows.append(("demonstrations", summary["data"]["demonstrations"]))
     for stage in ("models", "agents", "events"):
-        for key, value in (summary.get(stage) or {}).get("headline", {}).items():
+        for key, value in headline(summary.get(stage) or {}).items():
             rows.append((f"{stage}: {key}", value))
     rows.append(("seconds", summary["seconds"]))
     width = max(len(str(k)) for k, _ in rows)
