@@ -22,6 +22,8 @@ from lfo.utils.cli import CONFIG_DIR, compose_config, fail
 from lfo.utils.errors import InputError
 
 STAGES = ("models", "agents", "all")
+#: Named embedded data sets (``data=rendered``); anything else is a path.
+DEFAULT_DATA = {"synthetic": "geometric", "rendered": "rendered"}
 
 
 def artifacts_dir(cfg: DictConfig) -> Path:
@@ -36,11 +38,18 @@ def artifacts_dir(cfg: DictConfig) -> Path:
 
 
 def load_demonstrations(data: str | None, seed: int):
-    """Demonstrations from ``data`` (ECAT sessions) or from the embedded synthetic default set."""
+    """Demonstrations from ``data`` (ECAT sessions) or from the embedded synthetic default set.
+
+    ``data`` null/``synthetic`` = the fast geometric set; ``rendered`` = the set rendered in
+    MuJoCo and read back through cv2.aruco (generated once, then cached).
+    """
     from lfo.capture.default_data import default_dataset
     from lfo.capture.demos import load_captures
 
-    path = Path(data) if data else default_dataset(seed=0)
+    if not data or data in DEFAULT_DATA:
+        path = default_dataset(seed=0, mode=DEFAULT_DATA.get(data, "geometric"))
+    else:
+        path = Path(data)
     if not path.exists():
         raise InputError("no such file or folder", path)
     result = load_captures(path)

@@ -5,7 +5,7 @@ defaults:
   - agent: lookahead_continuous   # the default agent (tasks/agent/): best score at < 1 s per demonstration
   - _self_
 
-data: null               # null = the embedded synthetic default set; or a folder/file of ECAT sessions
+data: null               # null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
 features: both           # qual | quant | both
 seed: 0
 threads: 1               # torch CPU threads (0 = torch's default); small nets run fastest on one

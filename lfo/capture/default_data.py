@@ -28,22 +28,31 @@ def cache_root() -> Path:
     return Path(env).expanduser() if env else Path.home() / ".cache" / "lfo"
 
 
-def default_dataset(seed: int = 0) -> Path:
+def default_dataset(seed: int = 0, mode: str = "geometric") -> Path:
     """The folder of the default synthetic sessions for ``seed``, generating it if absent.
 
     Args:
         seed: generator seed; each seed has its own cached folder.
+        mode: ``geometric`` (the Kinect camera model: seconds) or ``rendered`` (MuJoCo RGB-D
+            frames through cv2.aruco: 12-25 minutes on 2 cores, so it is asked for by name).
 
     Returns:
         The data set folder (``<Action>/Session1/files.param`` + ``truth.json``, ``markers.json``).
     """
-    target = cache_root() / f"synthetic-v{VERSION}-s{int(seed)}"
+    prefix = "synthetic" if mode == "geometric" else f"synthetic-{mode}"
+    target = cache_root() / f"{prefix}-v{VERSION}-s{int(seed)}"
     if (target / COMPLETE_MARKER).is_file():
         return target
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
-        generate_dataset(tmp, n_per_action=N_PER_ACTION, seed=int(seed))
+        progress = None
+        if mode != "geometric":
+            from tqdm import tqdm
+
+            def progress(it):
+                return tqdm(it, desc=f"default data ({mode})", unit="session")
+        generate_dataset(tmp, n_per_action=N_PER_ACTION, seed=int(seed), mode=mode, progress=progress)
         if target.exists() and not (target / COMPLETE_MARKER).is_file():
             shutil.rmtree(target)  # a stale, incomplete copy (not ours to keep)
         try:

@@ -70,16 +70,6 @@ def test_bad_arguments(tmp_path):
         generate_dataset(tmp_path, 2, actions=("jump",))
 
 
-def test_rendered_mode_needs_sim3d(tmp_path):
-    import importlib.util
-
-    if importlib.util.find_spec("lfo.sim3d.rgbd") is not None:
-        pytest.skip("lfo.sim3d.rgbd exists: mode=rendered is sim3d's to test")
-    with pytest.raises(InputError, match="mode=rendered needs lfo.sim3d"):
-        generate_dataset(tmp_path / "r", 2, mode="rendered")
-    assert not (tmp_path / "r").exists()
-
-
 # -- the schema --------------------------------------------------------------------------------------
 
 
@@ -307,6 +297,14 @@ def test_default_dataset_is_generated_once(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["synthetic-v1-s2"]  # no temporary folders left
     n = sum(len(json.loads((p.parent / "truth.json").read_text())["annotations"]) for p in params)
     assert n == 100
+
+
+def test_default_dataset_modes_have_their_own_folders(tmp_path, monkeypatch):
+    monkeypatch.setenv("LFO_CACHE", str(tmp_path))
+    with pytest.raises(InputError, match="mode"):
+        default_dataset(seed=2, mode="painted")
+    assert list(tmp_path.iterdir()) == []  # nothing half-made left behind
+    assert default_dataset(seed=3, mode="geometric") == tmp_path / "synthetic-v1-s3"
 
 
 def test_command(tmp_path, capsys):
