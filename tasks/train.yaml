@@ -6,7 +6,7 @@ defaults:
   - _self_
 
 data: null               # null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
-features: both           # qual | quant | both
+features: qual           # qual | quant | both (qual measured best on the real captures: docs/models.md)
 seed: 0
 threads: 1               # torch CPU threads (0 = torch's default); small nets run fastest on one
 stage: all               # models | agents | all

@@ -1,7 +1,10 @@
 """Action classifier: which of the five actions (or "none of these") a trajectory shows.
 
 The same feature encoding as the progress model, one LSTM layer over the whole sequence and a
-linear layer on its last state -> 6 logits (``CLASSES`` = ACTIONS + ("none",)). "none" is
+linear layer on its output at every frame, together with the running maximum of those outputs
+so far (``pool: max``: the decision at the end also sees what happened along the way, e.g. the
+closest approach or the bearing swept) -> 6 logits (``CLASSES`` = ACTIONS + ("none",)), trained
+with label smoothing 0.1 (softer targets; the LSTM memorises ~80 demonstrations otherwise). "none" is
 learned from idle stretches (before and after a demonstration's span, and its first 10%), so an
 untouched or barely started trajectory is not forced into an action.
 """
@@ -26,19 +29,34 @@ from lfo.models.training import Batch, fit
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.classifier/1"
-HYPER = {"hidden": 32, "layers": 1}
+#: What a model.json without these keys (written before they existed) means.
+LEGACY = {"pool": "none", "ensemble": 1, "label_smoothing": 0.0}
+#: Defaults. ``pool: max`` and ``label_smoothing: 0.1`` raised held-out accuracy on the real
+#: captures from 0.908 to 0.931 (mean of split seeds 0-2, qual); an ensemble of 3 seeds did not
+#: help (seed 0: 0.897 either way) and costs 3x the training, so ``ensemble`` stays 1.
+HYPER = {"hidden": 32, "layers": 1, "pool": "max", "ensemble": 1, "label_smoothing": 0.1}
 
 
 class ClassifierNet(nn.Module):
-    """LSTM over frames -> per-frame logits (B, T, 6); a trajectory's class is its last frame's."""
+    """LSTM over frames -> per-frame logits (B, T, 6); a trajectory's class is its last frame's.
 
-    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1, n_classes: int = len(CLASSES)):
+    ``pool="max"``: the head also sees the running (causal) maximum of the LSTM outputs over
+    the frames so far, so the decision at the end can use what happened along the way (the
+    closest approach, the bearing swept) and not only the last state.
+    """
+
+    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1, n_classes: int = len(CLASSES), pool: str = "none"):
         super().__init__()
+        if pool not in ("none", "max"):
+            raise InputError(f"classifier pool {pool!r} unknown; expected 'none' or 'max'")
+        self.pool = pool
         self.lstm = nn.LSTM(n_in, hidden, num_layers=layers, batch_first=True)
-        self.head = nn.Linear(hidden, n_classes)
+        self.head = nn.Linear(hidden * (2 if pool == "max" else 1), n_classes)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         y, _ = self.lstm(x)
+        if self.pool == "max":
+            y = torch.cat([y, torch.cummax(y, dim=1).values], -1)
         return self.head(y)
 
     def last(self, x: torch.Tensor, length: torch.Tensor) -> torch.Tensor:
@@ -46,20 +64,51 @@ class ClassifierNet(nn.Module):
         return self(x)[torch.arange(len(x)), (length - 1).clamp(min=0)]
 
 
+class ClassifierEnsemble(nn.Module):
+    """``k`` independently seeded :class:`ClassifierNet` members; per-frame log of the mean
+    probability (so softmax of the output = the members' average distribution)."""
+
+    def __init__(self, members: list[ClassifierNet]):
+        super().__init__()
+        self.members = nn.ModuleList(members)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        probs = torch.stack([torch.softmax(m(x), -1) for m in self.members]).mean(0)
+        return torch.log(probs.clamp(min=1e-12))
+
+
+def build_net(n_in: int, hyper: dict) -> nn.Module:
+    """The network a classifier's hyper-parameters describe (one net, or an ensemble)."""
+    def one() -> ClassifierNet:
+        return ClassifierNet(n_in, int(hyper["hidden"]), int(hyper["layers"]), pool=str(hyper.get("pool", "none")))
+
+    k = int(hyper.get("ensemble", 1))
+    return one() if k <= 1 else ClassifierEnsemble([one() for _ in range(k)])
+
+
+def make_classifier_loss(label_smoothing: float = 0.0):
+    """:func:`classifier_loss` with optional label smoothing (softer targets, less over-confident memorising)."""
+    def loss(net: nn.Module, b: Batch) -> torch.Tensor:
+        logits = net(b.x)
+        cls, w = b.frame_class, b.frame_weight * b.mask
+        ce = nn.functional.cross_entropy(logits.reshape(-1, logits.shape[-1]), cls.reshape(-1), reduction="none",
+                                         label_smoothing=float(label_smoothing))
+        ce = (ce.reshape(cls.shape) * w).sum(1) / w.sum(1).clamp(min=1)
+        return ce.mean()
+
+    return loss
+
+
 def classifier_loss(net: nn.Module, b: Batch) -> torch.Tensor:
     """Per-frame cross-entropy against :func:`frame_labels` (dense supervision generalises far
     better than one label per sequence, which the LSTM memorises), per-sequence mean."""
-    logits = net(b.x)
-    cls, w = b.frame_class, b.frame_weight * b.mask
-    ce = nn.functional.cross_entropy(logits.reshape(-1, logits.shape[-1]), cls.reshape(-1), reduction="none")
-    ce = (ce.reshape(cls.shape) * w).sum(1) / w.sum(1).clamp(min=1)
-    return ce.mean()
+    return make_classifier_loss(0.0)(net, b)
 
 
 class ActionClassifier:
     """A trained classifier; ``predict_proba(demos) -> (N, 6)`` over ``CLASSES``."""
 
-    def __init__(self, net: ClassifierNet, encoder: FeatureEncoder, version: str = "v1", speed: float = DEFAULT_SPEED,
+    def __init__(self, net: nn.Module, encoder: FeatureEncoder, version: str = "v1", speed: float = DEFAULT_SPEED,
                  hyper: dict | None = None, info: dict | None = None):
         self.net = net.eval()
         self.encoder = encoder
@@ -104,8 +153,8 @@ class ActionClassifier:
             enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
         except KeyError as exc:
             raise InputError(f"model.json lacks {exc}", folder) from None
-        hyper = {**HYPER, **cfg.get("hyper", {})}
-        net = ClassifierNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+        hyper = {**HYPER, **LEGACY, **cfg.get("hyper", {})}  # a file without the newer keys is a legacy single net
+        net = build_net(enc.dim, hyper)
         persistence.load_state_checked(net, state, folder)
         return cls(net, enc, cfg.get("version", "v1"), cfg.get("speed", DEFAULT_SPEED), hyper, cfg.get("info"))
 
@@ -136,9 +185,19 @@ def train_classifier(demos: list[Demonstration], feature_set: str = "both", hype
     enc.fit([enc.raw(s.poses, s.moving) for s in train])
     featurize(train, enc)
     featurize(val, enc)
-    torch.manual_seed(seed)
-    net = ClassifierNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
-    hist = fit(net, train, val, classifier_loss, train_cfg, seed, log_dir, desc="classifier", progress_bar=progress_bar)
+    loss = make_classifier_loss(float(hyper.get("label_smoothing", 0.0)))
+    members, hist = [], {}
+    for k in range(max(1, int(hyper.get("ensemble", 1)))):  # members differ in init and batch order only
+        torch.manual_seed(seed + 1000 * k)
+        member = build_net(enc.dim, {**hyper, "ensemble": 1})
+        hk = fit(member, train, val, loss, train_cfg, seed + 1000 * k, log_dir if k == 0 else None,
+                 desc="classifier" if k == 0 else f"classifier-{k}", progress_bar=progress_bar)
+        members.append(member)
+        if not hist:
+            hist = hk
+        else:
+            hist["epochs"] += hk["epochs"]
+    net = members[0] if len(members) == 1 else ClassifierEnsemble(members)
     speeds = [s for s in (mean_speed(d) for d in known) if s > 0]
     info = {"seed": seed, "train_demos": len(tr_idx), "val_demos": len(va_idx), "epochs": hist["epochs"]}
     return ActionClassifier(net, enc, "v1", float(np.median(speeds)) if speeds else DEFAULT_SPEED, hyper, info), hist

@@ -186,13 +186,33 @@ def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed
     return dense, src
 
 
+#: Default loss weight of the completed frames of positives (:func:`end_weights`). 2 raised the
+#: held-out "final >= 0.8" fraction (mean over actions and split seeds 0-2, qual) from 0.77 to
+#: 0.80 and AUC vs others from 0.947 to 0.953; 3 made one closer model collapse (rho 0.20).
+END_WEIGHT = 2.0
+
+
+def end_weights(target: np.ndarray, end_weight: float) -> np.ndarray | None:
+    """Per-frame loss weights of a positive: ``end_weight`` on the frames where the action is
+    complete (target 1), 1 elsewhere; None when ``end_weight`` is 1 (uniform).
+
+    Why: the final progress is read at the last frame, which lies in that completed stretch;
+    with uniform weights the network hedges there (held-out endings of 0.6-0.8) because the
+    other actions' endings, weighted fully as negatives, look alike.
+    """
+    if end_weight == 1.0:
+        return None
+    return np.where(target >= 1.0, end_weight, 1.0).astype(np.float32)
+
+
 def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator, cfg: dict) -> list[Sequence]:
     """Positives, augmentations and negatives for the progress model of ``action`` (see module doc).
 
     ``cfg`` keys (all optional): ``warps`` (list of time factors, default [0.6, 1.6]),
     ``sparse`` (copies per demo, 1), ``stopped`` (copies, 2), ``stopped_max`` (0.6), ``reversed`` ("auto", True, False),
     ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
-    ``other_reversed`` (bool, False).
+    ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
+    positives, :func:`end_weights`).
     """
     out: list[Sequence] = []
     for i, d in enumerate(demos):
@@ -209,16 +229,19 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
                     out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "other_reversed", i, weight=w))
             continue
         target = ramp(n, s0, s1)
-        out.append(Sequence(poses, d.moving, target, "own", i))
+        ew = float(cfg.get("end_weight", END_WEIGHT))
+        out.append(Sequence(poses, d.moving, target, "own", i, frame_weight=end_weights(target, ew)))
         for f in cfg.get("warps", [0.6, 1.6]):
             wp, src = time_warp(poses, float(f))
-            out.append(Sequence(wp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), f"warp{f}", i))
+            tw = np.interp(src, np.arange(n), target).astype(np.float32)
+            out.append(Sequence(wp, d.moving, tw, f"warp{f}", i, frame_weight=end_weights(tw, ew)))
         speed = mean_speed(d)
         for _ in range(int(cfg.get("sparse", 1))):
             if s1 - s0 < 4 or speed <= 0:
                 break
             sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
-            out.append(Sequence(sp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), "sparse", i))
+            tw = np.interp(src, np.arange(n), target).astype(np.float32)
+            out.append(Sequence(sp, d.moving, tw, "sparse", i, frame_weight=end_weights(tw, ew)))
         for _ in range(int(cfg.get("stopped", 2))):
             if s1 - s0 < 4:
                 break
@@ -229,7 +252,8 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             out.append(Sequence(held, d.moving, tgt, "stopped", i))
         rev = cfg.get("reversed", "auto")
         if rev == "auto" and action in REVERSIBLE:
-            out.append(Sequence(poses[::-1].copy(), d.moving, ramp(n, n - 1 - s1, n - 1 - s0), "reversed_positive", i))
+            tr = ramp(n, n - 1 - s1, n - 1 - s0)
+            out.append(Sequence(poses[::-1].copy(), d.moving, tr, "reversed_positive", i, frame_weight=end_weights(tr, ew)))
         elif rev:
             out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "reversed", i))
         if cfg.get("wrong_direction", True):

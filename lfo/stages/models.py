@@ -39,7 +39,10 @@ TARGETS = {"spearman_median": 0.9, "final_ge_0.8_fraction": 0.9, "auc_other": 0.
 
 _TRAIN_KEYS = ("lr", "weight_decay", "batch_size", "max_epochs", "patience", "min_delta", "monitor", "max_seconds",
                "grad_clip", "batches_per_epoch", "lr_drops", "lr_factor")
-_DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", "wrong_direction", "other", "other_weight", "other_floor", "none")
+_DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", "wrong_direction", "other", "other_weight", "other_floor", "none",
+              "end_weight")
+#: ``classifier_<key>`` in the config -> the classifier's hyper-parameter ``<key>``.
+_CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 
 
 def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
@@ -135,7 +138,8 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     matrix = [[float(models[c].final_progress([d for d in test if d.action == r]).mean()) for c in models] for r in rows]
     metrics["progress_matrix"] = {"rows": rows, "columns": list(models), "mean_final_progress": matrix}
     t0 = time.perf_counter()
-    clf_hyper = {**hyper, "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32)))}
+    clf_hyper = {**hyper, "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32))),
+                 **{k: cfg[f"classifier_{k}"] for k in _CLASSIFIER_KEYS if f"classifier_{k}" in cfg}}
     clf, hist = train_classifier(train, feature_set, clf_hyper, train_cfg, data_cfg, seed, val_fraction,
                                  str(out_dir / "tb" / "classifier"), progress_bar=progress_bar)
     clf_seconds = time.perf_counter() - t0

@@ -2,6 +2,10 @@
 # Progress model + action classifier (lfo.models); override as model.<key>=value.
 hidden: 64              # progress LSTM units; small keeps the agents' batched scoring fast
 classifier_hidden: 32   # classifier LSTM units (more overfits the ~80 training demonstrations)
+classifier_pool: max    # the classifier head also sees the running max of its LSTM outputs (causal): none | max
+classifier_label_smoothing: 0.1  # cross-entropy label smoothing of the classifier
+classifier_ensemble: 1  # classifier networks of different seeds, probabilities averaged (3 did not help)
+end_weight: 2.0         # loss weight of the completed frames of own-action sequences (where final progress is read)
 layers: 1               # stacked LSTM layers
 lr: 0.003               # Adam learning rate
 weight_decay: 1.0e-05   # Adam L2 penalty

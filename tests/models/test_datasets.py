@@ -100,3 +100,18 @@ def test_check_poses_rejects_empty_nan_and_bad_shapes():
 def test_performed_steps_become_frames_like_a_capture():
     d = Demonstration(start=np.array([[0.3, 0, 0], [0, 0, 0]]), steps=[Step(0, (0.15, 0.0, 0.0))], action="closer")
     assert span_frames(d) == (0, len(d.poses()) - 1)
+
+
+def test_end_weight_weighs_the_completed_frames_of_positives_only():
+    from lfo.models.datasets import end_weights
+
+    assert end_weights(ramp(10, 2, 6), 1.0) is None
+    w = end_weights(ramp(10, 2, 6), 3.0)
+    assert w[:6].tolist() == [1] * 6 and w[6:].tolist() == [3] * 4
+    demos = make_demos(1, seed=2)
+    seqs = progress_sequences(demos, "closer", np.random.default_rng(0), {"end_weight": 3.0})
+    for s in seqs:
+        if s.kind in ("own", "sparse") or s.kind.startswith("warp"):
+            assert s.frame_weight.max() == 3.0 and np.all(s.frame_weight[s.target < 1] == 1)
+        if s.kind in ("reversed", "wrong_direction", "stopped"):
+            assert s.frame_weight is None
