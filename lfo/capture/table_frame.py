@@ -1,6 +1,6 @@
 """The table frame: a plane fitted to the hand-drawn table polygon, with x/y on the table top.
 
-Convention (``/tmp/helpers/interfaces.md``, ``../shared/docs/formats.md``): origin on the
+Convention (``../shared/docs/formats.md``, ``docs/capture.md``): origin on the
 table top, z up towards the camera side, metres, right-handed.
 
 - **Plane**: least squares (SVD) over *all* polygon corners of *all* annotated frames — the
