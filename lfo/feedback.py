@@ -139,8 +139,9 @@ def main(cfg) -> int:
     if cfg.grades:
         imported = store.import_grades_csv(Path(str(cfg.grades)).expanduser().resolve())
         print(f"imported {imported['added']} grades ({imported['already']} already there) from {cfg.grades}")
-    agent_name = str(cfg.planner or cfg.agent.name)
-    params = dict(cfg.agent.get("params") or {}) if not cfg.planner else {}
+    from lfo.perform import agent_choice
+
+    agent_name, params = agent_choice(cfg)
     res = run_feedback(
         store, action, artifacts, agent_name=agent_name, agent_params=params,
         positive_above=float(cfg.positive_above), negative_below=float(cfg.negative_below),

@@ -68,6 +68,24 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
     return demos
 
 
+def agent_choice(cfg) -> tuple[str, dict]:
+    """The agent a command was given (``planner=`` wins over the ``agent`` group) and its params."""
+    if cfg.planner:
+        return str(cfg.planner), {}
+    return str(cfg.agent.name), dict(cfg.agent.get("params") or {})
+
+
+def layouts_for(cfg, model) -> tuple[Table, list]:
+    """The table and layouts to perform on: ``configs=FILE``, else ``n`` random ones from ``seed``."""
+    if cfg.configs:
+        cs = load_configs(Path(str(cfg.configs)).expanduser().resolve())
+        return Table(cs.table, cs.block_size), cs.configs
+    if int(cfg.n) < 1:
+        raise InputError(f"n={cfg.n}: expected at least one random layout")
+    table = Table(block_size=float(getattr(model, "block_size", Table().block_size)))
+    return table, random_layouts(int(cfg.n), int(cfg.seed), table)
+
+
 def execute_in_physics(demos: list, table: Table) -> list:
     """Slide every planned step with the hand in one MuJoCo scene; time counts the physics too."""
     import time
@@ -94,17 +112,9 @@ def main(cfg) -> int:
         raise InputError(f"sim={cfg.sim}: expected 2d (the 2-D simulator) or 3d (plan in 2-D, execute in MuJoCo)")
     out = Path(str(cfg.out)).expanduser().resolve()
     artifacts = Path(str(cfg.artifacts or f"artifacts/{cfg.task.name}")).expanduser().resolve()
-    agent_name = str(cfg.planner or cfg.agent.name)
-    params = dict(cfg.agent.get("params") or {}) if not cfg.planner else {}
+    agent_name, params = agent_choice(cfg)
     model = load_progress(action, artifacts, str(cfg.reward))
-    if cfg.configs:
-        cs = load_configs(Path(str(cfg.configs)).expanduser().resolve())
-        table, layouts = Table(cs.table, cs.block_size), cs.configs
-    else:
-        if int(cfg.n) < 1:
-            raise InputError(f"n={cfg.n}: expected at least one random layout")
-        table = Table(block_size=float(getattr(model, "block_size", Table().block_size)))
-        layouts = random_layouts(int(cfg.n), int(cfg.seed), table)
+    table, layouts = layouts_for(cfg, model)
     demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
                             float(cfg.time_budget) if cfg.time_budget else None,
                             float(cfg.speed) if cfg.speed else None, artifacts / "policies")

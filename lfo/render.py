@@ -108,17 +108,14 @@ def _topdown_frame(poses, demo, text, width, height, topdown, caption):
 
 def main(cfg) -> int:
     from lfo.actions import parse_action
-    from lfo.capture.configs import load_configs
-    from lfo.perform import load_progress, perform_layouts
-    from lfo.sim2d import Table, random_layouts
+    from lfo.perform import agent_choice, layouts_for, load_progress, perform_layouts
 
     action = parse_action(cfg.task.action)
     out = Path(str(cfg.out)).expanduser().resolve()
     if out.exists() and not out.is_dir():
         raise InputError("out: expected a folder for the clips", out)
     artifacts = Path(str(cfg.artifacts or f"artifacts/{cfg.task.name}")).expanduser().resolve()
-    agent_name = str(cfg.planner or cfg.agent.name)
-    params = dict(cfg.agent.get("params") or {}) if not cfg.planner else {}
+    agent_name, params = agent_choice(cfg)
     for key in ("width", "height"):
         if int(cfg[key]) < 16 or int(cfg[key]) % 2:
             raise InputError(f"{key}={cfg[key]}: expected an even number of pixels >= 16")
@@ -126,14 +123,7 @@ def main(cfg) -> int:
         raise InputError(f"view={cfg.view} sim={cfg.sim}: expected view 3d|topdown and sim 3d|2d")
     model = load_progress(action, artifacts, str(cfg.reward))
     version = str(getattr(model, "version", None) or "rules")
-    if cfg.configs:
-        cs = load_configs(Path(str(cfg.configs)).expanduser().resolve())
-        table, layouts = Table(cs.table, cs.block_size), cs.configs
-    else:
-        if int(cfg.n) < 1:
-            raise InputError(f"n={cfg.n}: expected at least one layout")
-        table = Table(block_size=float(getattr(model, "block_size", Table().block_size)))
-        layouts = random_layouts(int(cfg.n), int(cfg.seed), table)
+    table, layouts = layouts_for(cfg, model)
     from lfo.sim3d import gl  # noqa: F401  (a bad MUJOCO_GL fails here, before planning)
 
     t0 = time.perf_counter()
