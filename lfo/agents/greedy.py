@@ -28,7 +28,7 @@ class GreedyAgent(Agent):
     """
 
     def __init__(self, discrete: bool = False, candidates: int = 128, max_steps: int = 10,
-                 min_gain: float = 0.005, target: float = 0.98, patience: int = 2):
+                 min_gain: float = 0.03, target: float = 0.98, patience: int = 2):
         self.discrete = discrete
         self.candidates = int(candidates)
         self.max_steps = int(max_steps)

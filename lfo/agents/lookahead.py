@@ -28,7 +28,7 @@ class LookaheadAgent(Agent):
     """
 
     def __init__(self, discrete: bool = False, width: int = 4, candidates: int = 96, max_steps: int = 10,
-                 min_gain: float = 0.005, target: float = 0.98, patience: int = 1):
+                 min_gain: float = 0.03, target: float = 0.98, patience: int = 1):
         self.discrete = discrete
         self.width = int(width)
         self.candidates = int(candidates)

@@ -37,13 +37,23 @@ Augmentations of own-action demonstrations (target follows the frames they came 
 :func:`lfo.capture.trajectory.interpolate_steps`, so dense captures and sparse agent steps are
 scored alike).
 
+Scaled copies (``scale`` per demonstration, factors drawn from ``scale_range``): the mover's
+whole path stretched or shrunk about an anchor, as if the same person had started nearer or
+further. The anchor is the static block (closer, away, past, around: relations that hold at any
+scale) or, for "next to", the mover's final pose (its ending must stay adjacent). Why: people
+started "closer" 2.6-7.3 block sizes apart (median 5.4) and ended about 2.3 apart; trained only
+on that, the model reads "closer" as "end about 2.3 apart" and accepts a slide from 2.8 to 2.3
+on a new layout. Copies that would bring the blocks within 1.1 block sizes (centre to centre)
+where the original did not are shrunk less. Scaled copies then get every augmentation and
+negative above, like the originals.
+
 Splits are always by demonstration (:func:`split_by_demo`), never by window or frame.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -205,6 +215,32 @@ def end_weights(target: np.ndarray, end_weight: float) -> np.ndarray | None:
     return np.where(target >= 1.0, end_weight, 1.0).astype(np.float32)
 
 
+def scaled_demos(demos: list[Demonstration], k: int, lo: float, hi: float, rng: np.random.Generator) -> list[Demonstration]:
+    """``k`` copies of each demonstration with the mover's path scaled (see the module docstring)."""
+    out: list[Demonstration] = []
+    for d in demos:
+        if k <= 0 or d.frames is None or not len(d.frames):
+            continue
+        poses = d.poses()
+        m, s = d.moving, 1 - d.moving
+        anchor = poses[-1, m, :2] if d.action == "next_to" else poses[0, s, :2]
+        dist = np.linalg.norm(poses[:, m, :2] - poses[:, s, :2], axis=1)
+        floor = min(1.1 * d.block_size, float(dist.min()))
+        for _ in range(k):
+            f = float(rng.uniform(lo, hi))
+            for _try in range(6):  # shrink less until the blocks keep their distance
+                xy = anchor + f * (poses[:, m, :2] - anchor)
+                if np.linalg.norm(xy - poses[:, s, :2], axis=1).min() >= floor - 1e-9:
+                    break
+                f = 1.0 - 0.5 * (1.0 - f)
+            else:
+                continue
+            frames = poses.copy()
+            frames[:, m, :2] = xy
+            out.append(replace(d, frames=frames, start=frames[0].copy()))
+    return out
+
+
 def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator, cfg: dict) -> list[Sequence]:
     """Positives, augmentations and negatives for the progress model of ``action`` (see module doc).
 
@@ -212,10 +248,15 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     ``sparse`` (copies per demo, 1), ``stopped`` (copies, 2), ``stopped_max`` (0.6), ``reversed`` ("auto", True, False),
     ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
     ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
-    positives, :func:`end_weights`).
+    positives, :func:`end_weights`), ``scale`` (scaled copies per demonstration, 0) and
+    ``scale_range`` ([0.5, 1.5]) (:func:`scaled_demos`).
     """
     out: list[Sequence] = []
-    for i, d in enumerate(demos):
+    lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
+    items = list(enumerate(demos))
+    for i, d in list(items):
+        items += [(i, c) for c in scaled_demos([d], int(cfg.get("scale", 0)), lo, hi, rng)]
+    for i, d in items:
         poses = d.poses()
         n = len(poses)
         s0, s1 = span_frames(d)

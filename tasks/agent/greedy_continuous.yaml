@@ -3,5 +3,5 @@ name: greedy_continuous
 params:
   candidates: 128       # sampled target poses scored per move
   max_steps: 10         # most moves per demonstration
-  min_gain: 0.005       # stop when no move gains more than this
+  min_gain: 0.03        # a move must gain this much: smaller gains were moves that undid a performance
   target: 0.98          # stop once progress reaches this

@@ -2,5 +2,5 @@
 name: greedy_discrete
 params:
   max_steps: 10
-  min_gain: 0.005
+  min_gain: 0.03        # a move must gain this much: smaller gains were moves that undid a performance
   target: 0.98

@@ -4,6 +4,6 @@ params:
   width: 6              # beams kept per level
   candidates: 96        # sampled target poses per beam and level
   max_steps: 10
-  min_gain: 0.005
+  min_gain: 0.03        # a move must gain this much: smaller gains were moves that undid a performance
   target: 0.98
   patience: 3           # levels without a new best before giving up (around/past need detours)

@@ -22,6 +22,8 @@ grad_clip: 1.0          # gradient norm clip
 test_fraction: 0.25     # held-out demonstrations per action (split by demonstration) for metrics
 val_fraction: 0.1       # of the remaining ones, held back for the validation curve (logged, not trained on)
 rigid: 3                # copies with the whole scene rotated/mirrored/shifted (actions are relations)
+scale: 2                # copies with the mover's path scaled about the static block (next to: about its end)
+scale_range: [0.5, 1.5] # scale factors drawn from this range
 warps: [0.6, 1.6]       # time-warp factors of own-action copies (faster / slower performers)
 sparse: 1               # agent-style sparse-step copies per own-action demonstration
 stopped: 2              # "stopped half-way" copies per own-action demonstration (target held at the cut)

@@ -6,7 +6,7 @@ import pytest
 from handmade import make_demo, make_demos
 from lfo.actions import ACTIONS
 from lfo.capture.trajectory import Demonstration, Step
-from lfo.models.datasets import (NONE, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
+from lfo.models.datasets import (NONE, scaled_demos, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
                                  sparsify, split_by_demo, time_warp)
 from lfo.utils.errors import InputError
 
@@ -57,6 +57,30 @@ def test_reversal_of_around_is_a_positive_by_default_and_of_closer_a_negative():
     assert len(rev) == 1 and rev[0].target[-1] == 1
     forced = progress_sequences(demos, "around", np.random.default_rng(0), {"reversed": True})
     assert [s.target.max() for s in forced if s.kind == "reversed"] == [0]
+
+
+def test_scaled_copies_keep_the_relation_and_keep_the_blocks_apart():
+    rng = np.random.default_rng(0)
+    demos = make_demos(2, seed=4)
+    pairs = [(d, c) for d in demos for c in scaled_demos([d], 3, 0.3, 1.6, rng)]
+    assert len(pairs) >= 0.9 * 3 * len(demos)  # a copy that cannot keep the blocks apart is left out
+    assert len({round(float(c.poses()[0, c.moving, 0]), 9) for _, c in pairs}) == len(pairs)  # all different
+    for d, c in pairs:
+        p, q = d.poses(), c.poses()
+        m, s = d.moving, 1 - d.moving
+        assert np.array_equal(q[:, s], p[:, s])  # the static block never moves
+        assert c.action == d.action and c.source == d.source and len(q) == len(p)
+        dist = np.linalg.norm(q[:, m, :2] - q[:, s, :2], axis=1)
+        assert dist.min() >= min(1.1 * d.block_size, np.linalg.norm(p[:, m, :2] - p[:, s, :2], axis=1).min()) - 1e-9
+        if d.action == "next_to":  # scaled about its end: still ends adjacent, at the same pose
+            assert np.allclose(q[-1, m], p[-1, m])
+        else:  # scaled about the static block: distance ratios (closer, away) are kept
+            d0 = np.linalg.norm(p[[0, -1], m, :2] - p[0, s, :2], axis=1)
+            d1 = np.linalg.norm(q[[0, -1], m, :2] - p[0, s, :2], axis=1)
+            assert d1[1] / d1[0] == pytest.approx(d0[1] / d0[0], rel=1e-9)
+    seqs = progress_sequences(demos, "closer", np.random.default_rng(0), {"scale": 1})
+    own = [s for s in seqs if s.kind == "own"]
+    assert len(own) == 2 * sum(d.action == "closer" for d in demos)  # originals and their copies
 
 
 def test_time_warp_keeps_the_path_and_changes_the_duration():
