@@ -37,15 +37,15 @@ Augmentations of own-action demonstrations (target follows the frames they came 
 :func:`lfo.capture.trajectory.interpolate_steps`, so dense captures and sparse agent steps are
 scored alike).
 
-Scaled copies (``scale`` per demonstration, factors drawn from ``scale_range``): the mover's
-whole path stretched or shrunk about an anchor, as if the same person had started nearer or
-further. The anchor is the static block (closer, away, past, around: relations that hold at any
-scale) or, for "next to", the mover's final pose (its ending must stay adjacent). Why: people
-started "closer" 2.6-7.3 block sizes apart (median 5.4) and ended about 2.3 apart; trained only
-on that, the model reads "closer" as "end about 2.3 apart" and accepts a slide from 2.8 to 2.3
-on a new layout. Copies that would bring the blocks within 1.1 block sizes (centre to centre)
-where the original did not are shrunk less. Scaled copies then get every augmentation and
-negative above, like the originals.
+Scaled copies (``scale`` per demonstration of the :data:`SCALE_ACTIONS`, closer by default,
+factors drawn from ``scale_range``): the mover's whole path stretched or shrunk about an anchor, as if the same
+person had started nearer or further. The anchor is the static block (closer, away: relations
+of the distance ratio) or, for "next to", the mover's final pose (its ending must stay
+adjacent). Why: people started "closer" 2.6-7.3 block sizes apart (median 5.4) and ended
+about 2.3 apart; trained only on that, the model reads "closer" as "end about 2.3 apart" and
+accepts a slide from 2.8 to 2.3 on a new layout. A shrink that would bring the centres within
+1.6 block sizes (:data:`SCALE_FLOOR`) where the original did not becomes a stretch by the
+inverse factor. Scaled copies then get every augmentation and negative above.
 
 Splits are always by demonstration (:func:`split_by_demo`), never by window or frame.
 """
@@ -63,6 +63,17 @@ from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
 REVERSIBLE: tuple[str, ...] = ("past", "around")
+
+#: Actions whose demonstrations get scaled copies (measured on three splits of the real captures):
+#: closer, whose meaning is the distance ratio. Away and next to gained nothing on the agents'
+#: score and next to lost separation; people passed and circled 1-3.5 block sizes off B, and
+#: scaled copies taught the past model that a pass 4.5 block sizes off counts too.
+SCALE_ACTIONS: tuple[str, ...] = ("closer",)
+
+#: Scaled copies keep the centres at least this many block sizes apart (or as far as the
+#: original came): with 1.1, shrunk "closer" copies ended almost touching B, looked like "next
+#: to" and cost the next-to model its separation (held-out AUC 0.93 -> 0.78 on two splits).
+SCALE_FLOOR = 1.6
 
 #: Classifier classes: the five actions, then "none of these".
 CLASSES: tuple[str, ...] = ACTIONS + ("none",)
@@ -225,14 +236,13 @@ def scaled_demos(demos: list[Demonstration], k: int, lo: float, hi: float, rng: 
         m, s = d.moving, 1 - d.moving
         anchor = poses[-1, m, :2] if d.action == "next_to" else poses[0, s, :2]
         dist = np.linalg.norm(poses[:, m, :2] - poses[:, s, :2], axis=1)
-        floor = min(1.1 * d.block_size, float(dist.min()))
+        floor = min(SCALE_FLOOR * d.block_size, float(dist.min()))
         for _ in range(k):
             f = float(rng.uniform(lo, hi))
-            for _try in range(6):  # shrink less until the blocks keep their distance
+            for f in (f, 1.0 / f):  # a shrink that brings the blocks too close becomes a stretch
                 xy = anchor + f * (poses[:, m, :2] - anchor)
                 if np.linalg.norm(xy - poses[:, s, :2], axis=1).min() >= floor - 1e-9:
                     break
-                f = 1.0 - 0.5 * (1.0 - f)
             else:
                 continue
             frames = poses.copy()
@@ -249,13 +259,15 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
     ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
     positives, :func:`end_weights`), ``scale`` (scaled copies per demonstration, 0) and
-    ``scale_range`` ([0.5, 1.5]) (:func:`scaled_demos`).
+    ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`).
     """
     out: list[Sequence] = []
     lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
     items = list(enumerate(demos))
+    scale_actions = set(cfg.get("scale_actions", SCALE_ACTIONS))
     for i, d in list(items):
-        items += [(i, c) for c in scaled_demos([d], int(cfg.get("scale", 0)), lo, hi, rng)]
+        if d.action in scale_actions:
+            items += [(i, c) for c in scaled_demos([d], int(cfg.get("scale", 0)), lo, hi, rng)]
     for i, d in items:
         poses = d.poses()
         n = len(poses)

@@ -24,6 +24,7 @@ val_fraction: 0.1       # of the remaining ones, held back for the validation cu
 rigid: 3                # copies with the whole scene rotated/mirrored/shifted (actions are relations)
 scale: 2                # copies with the mover's path scaled about the static block (next to: about its end)
 scale_range: [0.5, 1.5] # scale factors drawn from this range
+scale_actions: [closer]  # away, next to: no gain measured (next-to separation fell); past, around: people passed and circled 1-3.5 block sizes off B
 warps: [0.6, 1.6]       # time-warp factors of own-action copies (faster / slower performers)
 sparse: 1               # agent-style sparse-step copies per own-action demonstration
 stopped: 2              # "stopped half-way" copies per own-action demonstration (target held at the cut)

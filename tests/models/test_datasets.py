@@ -6,7 +6,7 @@ import pytest
 from handmade import make_demo, make_demos
 from lfo.actions import ACTIONS
 from lfo.capture.trajectory import Demonstration, Step
-from lfo.models.datasets import (NONE, scaled_demos, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
+from lfo.models.datasets import (NONE, SCALE_FLOOR, scaled_demos, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
                                  sparsify, split_by_demo, time_warp)
 from lfo.utils.errors import InputError
 
@@ -71,7 +71,7 @@ def test_scaled_copies_keep_the_relation_and_keep_the_blocks_apart():
         assert np.array_equal(q[:, s], p[:, s])  # the static block never moves
         assert c.action == d.action and c.source == d.source and len(q) == len(p)
         dist = np.linalg.norm(q[:, m, :2] - q[:, s, :2], axis=1)
-        assert dist.min() >= min(1.1 * d.block_size, np.linalg.norm(p[:, m, :2] - p[:, s, :2], axis=1).min()) - 1e-9
+        assert dist.min() >= min(SCALE_FLOOR * d.block_size, np.linalg.norm(p[:, m, :2] - p[:, s, :2], axis=1).min()) - 1e-9
         if d.action == "next_to":  # scaled about its end: still ends adjacent, at the same pose
             assert np.allclose(q[-1, m], p[-1, m])
         else:  # scaled about the static block: distance ratios (closer, away) are kept
