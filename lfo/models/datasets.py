@@ -38,8 +38,8 @@ Augmentations of own-action demonstrations (target follows the frames they came 
 scored alike).
 
 Scaled copies (``scale`` per demonstration of the :data:`SCALE_ACTIONS`, closer by default,
-factors drawn from ``scale_range``): the mover's whole path stretched or shrunk about an anchor, as if the same
-person had started nearer or further. The anchor is the static block (closer, away: relations
+factors drawn from ``scale_range``): the mover's whole path stretched or shrunk about an
+anchor, as if the same person had started nearer or further. The anchor is the static block (closer, away: relations
 of the distance ratio) or, for "next to", the mover's final pose (its ending must stay
 adjacent). Why: people started "closer" 2.6-7.3 block sizes apart (median 5.4) and ended
 about 2.3 apart; trained only on that, the model reads "closer" as "end about 2.3 apart" and
@@ -71,8 +71,9 @@ REVERSIBLE: tuple[str, ...] = ("past", "around")
 SCALE_ACTIONS: tuple[str, ...] = ("closer",)
 
 #: Scaled copies keep the centres at least this many block sizes apart (or as far as the
-#: original came): with 1.1, shrunk "closer" copies ended almost touching B, looked like "next
-#: to" and cost the next-to model its separation (held-out AUC 0.93 -> 0.78 on two splits).
+#: original came), so that a shrunk "closer" does not end almost touching B, which is what "next
+#: to" looks like (the next-to model's separation was about as low with 1.1 as with 1.6; the
+#: floor is a precaution, not a measured gain).
 SCALE_FLOOR = 1.6
 
 #: Classifier classes: the five actions, then "none of these".
