@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from gymnasium.wrappers import TimeLimit
 from torch import nn
+from tqdm import tqdm
 
 from lfo.agents.base import Agent
 from lfo.envs.slide2d_v0 import Slide2DEnv
@@ -115,7 +116,30 @@ class PolicyAgent(Agent):
         return self.curve
 
     def train(self, env, seconds: float, max_episodes: int | None, progress_bar: bool) -> list[dict]:
-        raise NotImplementedError(f"{type(self).__name__} must implement train()")
+        """Updates of ``batch`` sampled episodes each, one Adam step on :meth:`loss` per update,
+        until ``seconds`` (or ``max_episodes``); returns the average-return curve."""
+        opt = torch.optim.Adam([*self.policy.parameters(), *self.value.parameters()], lr=self.lr)
+        curve, episodes, t0 = [], 0, time.perf_counter()
+        bar = tqdm(total=round(seconds), desc=self.name, unit="s", disable=not progress_bar, leave=False)
+        while time.perf_counter() - t0 < seconds and (max_episodes is None or episodes < max_episodes):
+            episodes_batch = []
+            for _ in range(self.batch):
+                episodes_batch.append(rollout(self, env, seed=self.seed * 1_000_003 + episodes))
+                episodes += 1
+            loss = self.loss(episodes_batch)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            curve.append({"episodes": episodes, "seconds": round(time.perf_counter() - t0, 3),
+                          "return": float(np.mean([sum(tr["rew"]) for tr in episodes_batch]))})
+            bar.n = min(round(time.perf_counter() - t0), bar.total)
+            bar.refresh()
+        bar.close()
+        return curve
+
+    def loss(self, episodes: list[dict]) -> torch.Tensor:
+        """The policy + value loss of one batch of :func:`rollout` episodes."""
+        raise NotImplementedError(f"{type(self).__name__} must implement loss()")
 
     def act(self, obs: np.ndarray, sample: bool = True):
         """One action (and its log-probability tensor when sampling)."""

@@ -14,13 +14,10 @@ in the noise of the moves after it (measured on "closer": flat curves at 0.99, r
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import torch
-from tqdm import tqdm
 
-from lfo.agents.policy import PolicyAgent, rollout
+from lfo.agents.policy import PolicyAgent
 
 
 class ReinforceAgent(PolicyAgent):
@@ -29,35 +26,19 @@ class ReinforceAgent(PolicyAgent):
     kind = "reinforce"
     default_gamma = 0.5
 
-    def train(self, env, seconds, max_episodes, progress_bar):
-        opt = torch.optim.Adam([*self.policy.parameters(), *self.value.parameters()], lr=self.lr)
-        curve, episodes, t0 = [], 0, time.perf_counter()
-        bar = tqdm(total=round(seconds), desc=self.name, unit="s", disable=not progress_bar, leave=False)
-        while time.perf_counter() - t0 < seconds and (max_episodes is None or episodes < max_episodes):
-            obs, logps, returns, totals = [], [], [], []
-            for _ in range(self.batch):
-                tr = rollout(self, env, seed=self.seed * 1_000_003 + episodes)
-                episodes += 1
-                g, rtg = 0.0, []
-                for r in reversed(tr["rew"]):
-                    g = r + self.gamma * g
-                    rtg.append(g)
-                returns += rtg[::-1]
-                obs += tr["obs"]
-                logps += tr["logp"]
-                totals.append(sum(tr["rew"]))
-            o = torch.as_tensor(np.asarray(obs), dtype=torch.float32)
-            g = torch.as_tensor(returns, dtype=torch.float32)
-            v = self.value(o).squeeze(-1)
-            adv = (g - v).detach()
-            adv = (adv - adv.mean()) / (adv.std() + 1e-6)
-            loss = -(torch.stack(logps) * adv).mean() + 0.5 * ((v - g) ** 2).mean()
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            curve.append({"episodes": episodes, "seconds": round(time.perf_counter() - t0, 3),
-                          "return": float(np.mean(totals))})
-            bar.n = min(round(time.perf_counter() - t0), bar.total)
-            bar.refresh()
-        bar.close()
-        return curve
+    def loss(self, episodes):
+        obs, logps, returns = [], [], []
+        for tr in episodes:
+            g, rtg = 0.0, []
+            for r in reversed(tr["rew"]):
+                g = r + self.gamma * g
+                rtg.append(g)
+            returns += rtg[::-1]
+            obs += tr["obs"]
+            logps += tr["logp"]
+        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32)
+        g = torch.as_tensor(returns, dtype=torch.float32)
+        v = self.value(o).squeeze(-1)
+        adv = (g - v).detach()
+        adv = (adv - adv.mean()) / (adv.std() + 1e-6)
+        return -(torch.stack(logps) * adv).mean() + 0.5 * ((v - g) ** 2).mean()
