@@ -133,27 +133,15 @@ def bench_agreement(n: int) -> dict:
 def bench_rgbd(performances: int, out: Path) -> dict:
     from lfo.capture.demos import load_captures
     from lfo.capture.ecat import read_session
-    from lfo.capture.synth import generate_dataset
-    from lfo.capture.trajectory import wrap_quarter
+    from lfo.capture.synth import compare_to_truth, generate_dataset
 
     t = time.perf_counter()
     [path] = generate_dataset(out, n_per_action=performances, seed=0, mode="rendered", actions=["past"])
     seconds = time.perf_counter() - t
     truth = json.loads((path.parent / "truth.json").read_text())
     session, result = read_session(path), load_captures(path)
-    poses, names = np.asarray(truth["poses"]), truth["names"]
-    pos, yaw = [], []
-    for demo in result.demos:
-        pair = [names.index(n) for n in demo.names]
-        f0 = demo.source["frame0"]
-        for b, name in enumerate(demo.names):
-            visible = set(session.blocks[name].frames.tolist())
-            for k, pose in enumerate(demo.frames[:, b]):
-                if f0 + k in visible:
-                    true = poses[f0 + k, pair[b]]
-                    pos.append(float(np.hypot(*(pose[:2] - true[:2]))))
-                    yaw.append(abs(math.degrees(float(wrap_quarter(pose[2] - true[2])))))
-    pos_a, yaw_a = np.array(pos), np.array(yaw)
+    rt = compare_to_truth(result.demos, out)
+    pos_a, yaw_a = rt.position, np.degrees(rt.yaw)
     anns_ok = [(a.id, a.start, a.end, a.text.strip()) for a in session.annotations] == \
         [(a["id"], a["start"], a["end"], a["text"].strip()) for a in truth["annotations"]]
     return {"frames_rendered": int(truth["length"]), "seconds": round(seconds, 1),

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
 
 from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import wrap_quarter
 from lfo.sim3d.rgbd import MarkerCamera, glyph_codes, marker_faces, pose_scene
 from lfo.sim3d.scene import CameraPose, Scene
 
@@ -52,7 +50,7 @@ def test_glyph_codes_cover_every_face():
 def test_rendered_session_round_trip(tmp_path):
     from lfo.capture.demos import load_captures
     from lfo.capture.ecat import read_session
-    from lfo.capture.synth import generate_dataset
+    from lfo.capture.synth import compare_to_truth, generate_dataset
 
     [path] = generate_dataset(tmp_path, n_per_action=1, seed=4, mode="rendered", actions=["past"])
     truth = json.loads((path.parent / "truth.json").read_text())
@@ -62,20 +60,8 @@ def test_rendered_session_round_trip(tmp_path):
     result = load_captures(path)
     report = result.reports[0]
     assert report.faces_rejected == 0 and "codes not checked" not in " ".join(report.notes)
-    poses = np.asarray(truth["poses"])
-    names = truth["names"]
-    good = total = 0
-    for demo in result.demos:
-        pair = [names.index(n) for n in demo.names]
-        f0 = demo.source["frame0"]
-        for b, name in enumerate(demo.names):
-            visible = set(session.blocks[name].frames.tolist())
-            for k, pose in enumerate(demo.frames[:, b]):
-                if f0 + k not in visible:
-                    continue
-                true = poses[f0 + k, pair[b]]
-                ok = np.hypot(*(pose[:2] - true[:2])) < 0.01 and abs(math.degrees(wrap_quarter(pose[2] - true[2]))) < 3
-                good += ok
-                total += 1
+    rt = compare_to_truth(result.demos, tmp_path)  # the frames in which each block was detected
+    ok = (rt.position < 0.01) & (np.degrees(rt.yaw) < 3)
+    good, total = int(ok.sum()), len(ok)
     assert total > 100
     assert good / total >= 0.95, f"only {good / total:.1%} of visible frames within 1 cm / 3 deg"
