@@ -85,19 +85,19 @@ class Demonstration:
         """Dense per-frame poses ``(T, 2, 3)``: ``frames`` if present, else interpolated steps."""
         if self.frames is not None and len(self.frames):
             return self.frames
-        return interpolate_steps(self.start, self.steps, fps=self.fps, speed=speed or self.speed or DEFAULT_SPEED)
+        return interpolate_steps(self.start, self.steps, fps=self.fps, speed=self._speed(speed))
 
     def step_frame_ends(self, speed: float | None = None) -> list[int]:
         """Index in :meth:`poses` of the last frame of each step (for per-step progress)."""
         ends, t = [], 0
-        poses = np.array(self.start, dtype=float)
-        for step in self.steps:
-            if step.ok:
-                n = _n_frames(poses[step.object], np.asarray(step.to, float), self.fps, speed or self.speed or DEFAULT_SPEED)
-                t += n
-                poses[step.object] = step.to
+        for _, _, _, n in _slides(self.start, self.steps, self.fps, self._speed(speed)):
+            t += n
             ends.append(t)
         return ends
+
+    def _speed(self, speed: float | None) -> float:
+        """The interpolation speed: the caller's, else this demonstration's, else the default."""
+        return speed or self.speed or DEFAULT_SPEED
 
     def to_json(self) -> dict:
         """The ``lfo.trajectory/1`` object (plain JSON types)."""
@@ -183,19 +183,34 @@ def _n_frames(a: np.ndarray, b: np.ndarray, fps: float, speed: float) -> int:
     return max(1, int(math.ceil(dist / speed * fps)))
 
 
+def _slides(start, steps: Iterable[Step], fps: float, speed: float):
+    """Per step: (step, poses before it, the moving block's target, frames it adds: 0 if refused).
+
+    The one walk over the steps that interpolation and step indexing share, so they agree.
+    """
+    poses = np.array(start, dtype=float)
+    for step in steps:
+        b = np.asarray(step.to, dtype=float)
+        if not step.ok:
+            yield step, poses.copy(), b, 0
+            continue
+        a = poses[step.object].copy()
+        yield step, poses.copy(), b, _n_frames(a, b, fps, speed)
+        poses[step.object, :2] = a[:2] + (b[:2] - a[:2])  # exactly the last interpolated frame
+        poses[step.object, 2] = b[2]
+
+
 def interpolate_steps(start, steps: Iterable[Step], fps: float = FPS, speed: float = DEFAULT_SPEED) -> np.ndarray:
     """Frames of a performed demonstration: each accepted step slides straight at ``speed``.
 
     The yaw turns with the slide by the shortest equivalent angle (mod pi/2). Refused steps
     (``ok`` False) add no frames. The first frame is the start pose.
     """
-    poses = np.array(start, dtype=float)
-    out = [poses.copy()]
-    for step in steps:
-        if not step.ok:
+    out = [np.array(start, dtype=float)]
+    for step, poses, b, n in _slides(start, steps, fps, speed):
+        if n == 0:
             continue
-        a, b = poses[step.object].copy(), np.asarray(step.to, dtype=float)
-        n = _n_frames(a, b, fps, speed)
+        a = poses[step.object]
         t = (np.arange(1, n + 1) / n)[:, None]
         dtheta = float(wrap_quarter(b[2] - a[2]))
         seg = np.repeat(poses[None], n, axis=0)
@@ -203,7 +218,6 @@ def interpolate_steps(start, steps: Iterable[Step], fps: float = FPS, speed: flo
         seg[:, step.object, 2] = a[2] + t[:, 0] * dtheta
         seg[-1, step.object, 2] = b[2]
         out.extend(seg)
-        poses = seg[-1].copy()
     return np.asarray(out)
 
 
