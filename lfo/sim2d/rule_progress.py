@@ -133,14 +133,19 @@ class RuleProgress:
         m, s = segs[:, :, moving], segs[:, :, 1 - moving]  # (N, t, 3)
         rel = m[..., :2] - s[..., :2]
         d = np.linalg.norm(rel, axis=-1)
-        # exact gaps only where they matter: near the static block (next_to, contact)
-        g = geometry.gap(m, s, bs, far=(3.0 if self.action == "next_to" else 2.0) * bs)
+        a = self.action
+        if a in ("closer", "away"):  # the gap never enters their progress: skip the costliest part
+            g = None
+            min_gap = np.broadcast_to(st.min_gap[:, None], d.shape)
+        else:
+            # Exact gaps only where they matter: within 3 block sizes for next_to's progress; for
+            # contact (past, around) beyond 1.5 the lower bound (> 0.08 bs) already rules it out.
+            g = geometry.gap(m, s, bs, far=(3.0 if a == "next_to" else 1.5) * bs)
+            min_gap = np.minimum(st.min_gap[:, None], np.minimum.accumulate(g, axis=1))
         bearing = np.arctan2(rel[..., 1], rel[..., 0])
         prev = np.concatenate([st.bearing[:, None], bearing[:, :-1]], axis=1)
         sweep = st.sweep[:, None] + np.cumsum(_wrap_pi(bearing - prev), axis=1)
-        min_gap = np.minimum(st.min_gap[:, None], np.minimum.accumulate(g, axis=1))
         d0, g0 = st.d0[:, None], st.g0[:, None]
-        a = self.action
         if a == "closer":
             p = (1 - d / np.maximum(d0, 1e-9)) / 0.4
         elif a == "away":
