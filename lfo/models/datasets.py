@@ -58,7 +58,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from lfo.actions import ACTIONS
-from lfo.capture.trajectory import Demonstration, Step, interpolate_steps
+from lfo.capture.trajectory import Demonstration, Step
 from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
@@ -194,17 +194,11 @@ def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed
     keys = list(range(s0, s1 + 1, max(1, every)))
     if keys[-1] != s1:
         keys.append(s1)
-    start = poses[s0].copy()
     steps = [Step(moving, tuple(poses[k, moving].tolist())) for k in keys[1:]]
-    dense = interpolate_steps(start, steps, fps=fps, speed=max(speed, 1e-3))
-    # Frame ends of each step (interpolate_steps adds n frames per step) -> source times.
-    ends, t, cur = [0], 0, start[moving].copy()
-    for st in steps:
-        d = float(np.hypot(*(np.asarray(st.to[:2]) - cur[:2])))
-        t += max(1, int(math.ceil(d / max(speed, 1e-3) * fps)))
-        ends.append(t)
-        cur = np.asarray(st.to)
-    src = np.interp(np.arange(len(dense)), ends, keys)
+    sparse = Demonstration(start=poses[s0].copy(), moving=moving, steps=steps, fps=fps)
+    dense = sparse.poses(speed=max(speed, 1e-3))
+    # Frame ends of each step -> source times.
+    src = np.interp(np.arange(len(dense)), [0] + sparse.step_frame_ends(max(speed, 1e-3)), keys)
     return dense, src
 
 

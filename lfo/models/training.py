@@ -63,8 +63,8 @@ def make_batch(items: Seq[Sequence]) -> Batch:
     )
 
 
-def batches(items: Seq[Sequence], batch_size: int, rng: np.random.Generator | None) -> list[Batch]:
-    """Mini-batches of similar lengths (less padding); shuffled when ``rng`` is given."""
+def batch_groups(items: Seq[Sequence], batch_size: int, rng: np.random.Generator | None) -> list[list[int]]:
+    """Indices of mini-batches of similar lengths (less padding); shuffled when ``rng`` is given."""
     order = np.arange(len(items)) if rng is None else rng.permutation(len(items))
     chunk = batch_size * 8
     out = []
@@ -73,8 +73,13 @@ def batches(items: Seq[Sequence], batch_size: int, rng: np.random.Generator | No
         groups = [part[k : k + batch_size] for k in range(0, len(part), batch_size)]
         if rng is not None:
             rng.shuffle(groups)
-        out.extend(make_batch([items[i] for i in g]) for g in groups)
+        out.extend(groups)
     return out
+
+
+def batches(items: Seq[Sequence], batch_size: int, rng: np.random.Generator | None) -> list[Batch]:
+    """The padded mini-batches of :func:`batch_groups`."""
+    return [make_batch([items[i] for i in g]) for g in batch_groups(items, batch_size, rng)]
 
 
 DEFAULTS = {
@@ -132,10 +137,10 @@ def fit(
     for epoch in bar:
         net.train()
         total, count = 0.0, 0
-        epoch_batches = []
-        while len(epoch_batches) < int(c["batches_per_epoch"]):
-            epoch_batches += batches(train, int(c["batch_size"]), rng)
-        for b in epoch_batches[: int(c["batches_per_epoch"])]:
+        groups = []  # indices first: only the batches this epoch uses get padded
+        while len(groups) < int(c["batches_per_epoch"]):
+            groups += batch_groups(train, int(c["batch_size"]), rng)
+        for b in (make_batch([train[i] for i in g]) for g in groups[: int(c["batches_per_epoch"])]):
             opt.zero_grad()
             loss = loss_fn(net, b)
             loss.backward()
