@@ -24,7 +24,7 @@ from lfo.capture.trajectory import Demonstration
 from lfo.models import persistence
 from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo
 from lfo.models.encoding import FeatureEncoder
-from lfo.models.progress import featurize
+from lfo.models.progress import fit_and_featurize
 from lfo.models.training import Batch, fit
 from lfo.utils.errors import InputError
 
@@ -182,9 +182,7 @@ def train_classifier(demos: list[Demonstration], feature_set: str = "both", hype
     train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
     val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg or {})
     enc = FeatureEncoder(feature_set, params)
-    enc.fit([enc.raw(s.poses, s.moving) for s in train])
-    featurize(train, enc)
-    featurize(val, enc)
+    fit_and_featurize(enc, train, val)
     loss = make_classifier_loss(float(hyper.get("label_smoothing", 0.0)))
     members, hist = [], {}
     for k in range(max(1, int(hyper.get("ensemble", 1)))):  # members differ in init and batch order only

@@ -64,7 +64,11 @@ class FeatureEncoder:
 
     def encode(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None) -> np.ndarray:
         """Normalised features (..., T, D) float32, clipped to +-CLIP; non-finite values become 0."""
-        x = np.asarray(self.raw(poses, moving, prev), dtype=np.float32)
+        return self.normalise(self.raw(poses, moving, prev))
+
+    def normalise(self, raw: np.ndarray) -> np.ndarray:
+        """:meth:`encode` of features already extracted by :meth:`raw` (may reuse ``raw``'s memory)."""
+        x = np.asarray(raw, dtype=np.float32)
         if not x.flags.writeable:
             x = x.copy()
         np.nan_to_num(x, copy=False, nan=0.0, posinf=0.0, neginf=0.0)

@@ -228,6 +228,16 @@ def featurize(seqs: list[Sequence], enc: FeatureEncoder) -> None:
         s.features = enc.encode(s.poses, s.moving)
 
 
+def fit_and_featurize(enc: FeatureEncoder, train: list[Sequence], val: list[Sequence]) -> None:
+    """Fit ``enc``'s normalisation on the training sequences, then fill ``features`` of both
+    sets; the training sequences' raw features are extracted once, for both steps."""
+    raws = [enc.raw(s.poses, s.moving) for s in train]
+    enc.fit(raws)
+    for s, r in zip(train, raws):
+        s.features = enc.normalise(r)
+    featurize(val, enc)
+
+
 def train_progress(demos: list[Demonstration], action: str, feature_set: str = "both", hyper: dict | None = None,
                    train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
                    val_fraction: float = 0.15, log_dir: str | None = None, params: dict | None = None,
@@ -248,9 +258,7 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
     val = progress_sequences(va_demos, action, rng, data_cfg or {})
     enc = FeatureEncoder(feature_set, params)
-    enc.fit([enc.raw(s.poses, s.moving) for s in train])
-    featurize(train, enc)
-    featurize(val, enc)
+    fit_and_featurize(enc, train, val)
     torch.manual_seed(seed)
     net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
     hist = fit(net, train, val, progress_loss, train_cfg, seed, log_dir, desc=f"progress-{action}", progress_bar=progress_bar)
