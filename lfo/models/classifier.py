@@ -59,10 +59,6 @@ class ClassifierNet(nn.Module):
             y = torch.cat([y, torch.cummax(y, dim=1).values], -1)
         return self.head(y)
 
-    def last(self, x: torch.Tensor, length: torch.Tensor) -> torch.Tensor:
-        """Logits at each sequence's last valid frame (B, 6)."""
-        return self(x)[torch.arange(len(x)), (length - 1).clamp(min=0)]
-
 
 class ClassifierEnsemble(nn.Module):
     """``k`` independently seeded :class:`ClassifierNet` members; per-frame log of the mean
@@ -87,7 +83,9 @@ def build_net(n_in: int, hyper: dict) -> nn.Module:
 
 
 def make_classifier_loss(label_smoothing: float = 0.0):
-    """:func:`classifier_loss` with optional label smoothing (softer targets, less over-confident memorising)."""
+    """Per-frame cross-entropy against :func:`frame_labels`, per-sequence mean, with optional
+    label smoothing (softer targets, less over-confident memorising). Dense supervision
+    generalises far better than one label per sequence, which the LSTM memorises."""
     def loss(net: nn.Module, b: Batch) -> torch.Tensor:
         logits = net(b.x)
         cls, w = b.frame_class, b.frame_weight * b.mask
@@ -97,12 +95,6 @@ def make_classifier_loss(label_smoothing: float = 0.0):
         return ce.mean()
 
     return loss
-
-
-def classifier_loss(net: nn.Module, b: Batch) -> torch.Tensor:
-    """Per-frame cross-entropy against :func:`frame_labels` (dense supervision generalises far
-    better than one label per sequence, which the LSTM memorises), per-sequence mean."""
-    return make_classifier_loss(0.0)(net, b)
 
 
 class ActionClassifier:
