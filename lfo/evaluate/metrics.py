@@ -12,13 +12,13 @@ from typing import Sequence
 import numpy as np
 from scipy import stats
 
+from lfo.evaluate import agreement
+from lfo.models import metrics as models_metrics
+
 
 def spearman(a: Sequence[float], b: Sequence[float]) -> float:
     """Spearman rank correlation (NaN when either side is constant or fewer than 2 values)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    if len(a) < 2 or np.ptp(a) == 0 or np.ptp(b) == 0:
-        return float("nan")
-    return float(stats.spearmanr(a, b).statistic)
+    return models_metrics.spearman(a, b, undefined=float("nan"))
 
 
 def kendall(a: Sequence[float], b: Sequence[float]) -> float:
@@ -45,11 +45,7 @@ def voc(progress: Sequence[float]) -> float:
 
 def auc(positives: Sequence[float], negatives: Sequence[float]) -> float:
     """ROC AUC: probability a positive scores above a negative (ties count half; Mann-Whitney U)."""
-    pos, neg = np.asarray(positives, float), np.asarray(negatives, float)
-    if len(pos) == 0 or len(neg) == 0:
-        return float("nan")
-    u = stats.mannwhitneyu(pos, neg, alternative="two-sided").statistic
-    return float(u / (len(pos) * len(neg)))
+    return models_metrics.roc_auc(positives, negatives)
 
 
 def cohen_kappa(a: Sequence, b: Sequence) -> float:
@@ -70,11 +66,8 @@ def fleiss_kappa(counts: np.ndarray) -> float:
     n = counts.sum(1)
     if len(counts) == 0 or np.any(n != n[0]) or n[0] < 2:
         raise ValueError("fleiss_kappa: every item needs the same number (>= 2) of ratings")
-    n = n[0]
-    p_j = counts.sum(0) / counts.sum()
-    p_i = ((counts ** 2).sum(1) - n) / (n * (n - 1))
-    pe = float((p_j ** 2).sum())
-    return float("nan") if pe == 1 else float((p_i.mean() - pe) / (1 - pe))
+    kappa = agreement.fleiss_kappa(counts)
+    return float("nan") if kappa is None else kappa
 
 
 def mean_abs_diff(a: Sequence[float], b: Sequence[float]) -> float:

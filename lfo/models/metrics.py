@@ -12,11 +12,12 @@ import numpy as np
 from scipy.stats import rankdata, spearmanr
 
 
-def spearman(pred: np.ndarray, true: np.ndarray) -> float:
-    """Spearman rho; 0 where either side is constant (no order to agree with)."""
+def spearman(pred: np.ndarray, true: np.ndarray, undefined: float = 0.0) -> float:
+    """Spearman rho; ``undefined`` (0: no order to agree with) where either side is constant
+    or has fewer than 2 values."""
     pred, true = np.asarray(pred, float), np.asarray(true, float)
     if len(pred) < 2 or np.ptp(pred) == 0 or np.ptp(true) == 0:
-        return 0.0
+        return float(undefined)
     return float(spearmanr(pred, true).statistic)
 
 
