@@ -26,12 +26,11 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from lfo.capture.ecat import BLOCK_SHAPE, POLYGON_SHAPE
 from lfo.utils import atomic
 
 BOM = b"\xef\xbb\xbf"
 DECLARATION = '<?xml version="1.0" encoding="utf-8"?>\n'
-BLOCK_SHAPE = "Annotator.GlyphBoxObject"
-POLYGON_SHAPE = "Annotator.PolygonObject"
 
 
 @dataclass
@@ -73,15 +72,22 @@ def format_numbers(values: np.ndarray, inf_token: str = "-inf") -> list[str]:
     return out
 
 
+def _block_attrs(i: int, name: str) -> dict[str, str]:
+    return {"id": f"o{i + 2}", "name": name, "objectType": "3D", "generate": "TRACKED", "semanticType": "",
+            "shape": BLOCK_SHAPE}
+
+
+def _table_attrs(n_blocks: int) -> dict[str, str]:
+    return {"id": f"o{n_blocks + 2}", "name": "table", "objectType": "3D", "generate": "MANUAL", "semanticType": "",
+            "shape": POLYGON_SHAPE}
+
+
 def session_tree(session: SessionRecord, inf_token: str = "-inf") -> ET.Element:
     """The ``<session>`` element of ``session`` (indented like the real files)."""
     root = ET.Element("session", {"name": session.name, "length": str(int(session.length))})
     objects = ET.SubElement(root, "objects", {"no": str(len(session.blocks) + 1)})
     for i, block in enumerate(session.blocks):
-        obj = ET.SubElement(objects, "object", {
-            "id": f"o{i + 2}", "name": block.name, "objectType": "3D", "generate": "TRACKED",
-            "semanticType": "", "shape": BLOCK_SHAPE,
-        })
+        obj = ET.SubElement(objects, "object", _block_attrs(i, block.name))
         m3d = ET.SubElement(obj, "markers3d")
         numbers = format_numbers(block.corners, inf_token)
         bits = np.asarray(block.codes, int).astype(str)
@@ -94,10 +100,7 @@ def session_tree(session: SessionRecord, inf_token: str = "-inf") -> ET.Element:
             face = ET.SubElement(marker, "face")
             ET.SubElement(face, "bounding").text = ",".join(numbers[12 * row: 12 * row + 12])
             ET.SubElement(face, "code").text = " ,".join(bits[row]) + " "
-    table = ET.SubElement(objects, "object", {
-        "id": f"o{len(session.blocks) + 2}", "name": "table", "objectType": "3D", "generate": "MANUAL",
-        "semanticType": "", "shape": POLYGON_SHAPE,
-    })
+    table = ET.SubElement(objects, "object", _table_attrs(len(session.blocks)))
     m3d = ET.SubElement(table, "markers3d")
     for frame, corners in session.table:
         ET.SubElement(m3d, "marker", {"frame": str(int(frame))}).text = ",".join(format_numbers(corners, inf_token))
@@ -119,9 +122,6 @@ def _attrs(attrib: dict[str, str]) -> str:
     return "".join(f' {k}="{escape(str(v), _ATTR_ESCAPES)}"' for k, v in attrib.items())
 
 
-def _block_attrs(i: int, name: str) -> dict[str, str]:
-    return {"id": f"o{i + 2}", "name": name, "objectType": "3D", "generate": "TRACKED", "semanticType": "",
-            "shape": BLOCK_SHAPE}
 
 
 def session_text(session: SessionRecord, inf_token: str = "-inf") -> str:
@@ -151,9 +151,7 @@ def session_text(session: SessionRecord, inf_token: str = "-inf") -> str:
             out.append(f"          <face>\n            <bounding>{','.join(numbers[12 * row: 12 * row + 12])}"
                        f"</bounding>\n            <code>{code_text[key]}</code>\n          </face>\n")
         out.append("        </marker>\n      </markers3d>\n    </object>\n")
-    table_attrs = {"id": f"o{len(session.blocks) + 2}", "name": "table", "objectType": "3D", "generate": "MANUAL",
-                   "semanticType": "", "shape": POLYGON_SHAPE}
-    out.append(f"    <object{_attrs(table_attrs)}>\n")
+    out.append(f"    <object{_attrs(_table_attrs(len(session.blocks)))}>\n")
     if session.table:
         out.append("      <markers3d>\n")
         for frame, corners in session.table:
