@@ -271,9 +271,7 @@ class Store:
         """The rater called ``name`` (created on first sign-in), so a rater can stop and come back."""
         name = clean_name(name)
         with self.transaction() as db:
-            db.execute("INSERT INTO raters (name, token) VALUES (?, ?) ON CONFLICT(name) DO NOTHING",
-                       (name, secrets.token_urlsafe(24)))
-            row = db.execute("SELECT id, name, token FROM raters WHERE name = ?", (name,)).fetchone()
+            row = _upsert_rater(db, name)
         return Rater(row["id"], row["name"], row["token"])
 
     def rater(self, token: str | None) -> Rater:
@@ -559,9 +557,7 @@ class Store:
     def _validate_answer(self, exp: Experiment, row, grade, choice, comment: str, wrong_step) -> dict:
         out = {"grade": None, "choice": None, "wrong_step": None}
         if exp.kind == "grade":
-            g = _parse_int(grade, "grade")
-            if not GRADE_MIN <= g <= GRADE_MAX:
-                raise InputError(f"grade {g} is outside {GRADE_MIN}..{GRADE_MAX}")
+            g = _parse_grade(grade)
             if g in COMMENT_REQUIRED and not comment.strip():
                 raise InputError(f"a comment is required for grades {COMMENT_REQUIRED[0]} to {COMMENT_REQUIRED[-1]}")
             out["grade"] = g
@@ -631,9 +627,7 @@ class Store:
             for n, (r, cid) in enumerate(zip(rows, clip_ids), start=2):
                 try:
                     name = clean_name(r.get("rater") or "")
-                    g = _parse_int((r.get("grade") or "").strip(), "grade")
-                    if not GRADE_MIN <= g <= GRADE_MAX:
-                        raise InputError(f"grade {g} is outside {GRADE_MIN}..{GRADE_MAX}")
+                    g = _parse_grade((r.get("grade") or "").strip())
                     comment = r.get("comment") or ""
                     if len(comment) > MAX_COMMENT:
                         raise InputError(f"comment longer than {MAX_COMMENT} characters")
@@ -643,9 +637,7 @@ class Store:
                         raise InputError(f"wrong_step {ws} is not a step of clip {cid!r}")
                 except InputError as exc:
                     raise InputError(f"line {n}: {exc}", path) from None
-                db.execute("INSERT INTO raters (name, token) VALUES (?, ?) ON CONFLICT(name) DO NOTHING",
-                           (name, secrets.token_urlsafe(24)))
-                rid = db.execute("SELECT id FROM raters WHERE name = ?", (name,)).fetchone()[0]
+                rid = _upsert_rater(db, name)["id"]
                 item_id = db.execute("SELECT id FROM items WHERE experiment_id = ? AND clip_a = ? AND clip_b IS NULL",
                                      (exp.id, cid)).fetchone()[0]
                 cur = db.execute("INSERT INTO answers (rater_id, item_id, grade, comment, wrong_step, source) "
@@ -739,6 +731,21 @@ def _parse_int(value: Any, what: str) -> int:
     if isinstance(value, str) and re.fullmatch(r"-?\d{1,9}", value.strip()):
         return int(value.strip())
     raise InputError(f"{what} must be a whole number, got {str(value)[:40]!r}")
+
+
+def _parse_grade(value: Any) -> int:
+    """A grade from a form or a CSV cell: a whole number in GRADE_MIN..GRADE_MAX."""
+    g = _parse_int(value, "grade")
+    if not GRADE_MIN <= g <= GRADE_MAX:
+        raise InputError(f"grade {g} is outside {GRADE_MIN}..{GRADE_MAX}")
+    return g
+
+
+def _upsert_rater(db: sqlite3.Connection, name: str) -> sqlite3.Row:
+    """The raters row called ``name`` (id, name, token), created with a fresh token if new."""
+    db.execute("INSERT INTO raters (name, token) VALUES (?, ?) ON CONFLICT(name) DO NOTHING",
+               (name, secrets.token_urlsafe(24)))
+    return db.execute("SELECT id, name, token FROM raters WHERE name = ?", (name,)).fetchone()
 
 
 def _parse_seconds(value: Any) -> float | None:
