@@ -164,8 +164,7 @@ def create_app(store: Store) -> FastAPI:
 
     def render_item(request: Request, rater: Rater, exp: Experiment, error: str | None = None,
                     form: dict | None = None, status: int = 200) -> HTMLResponse:
-        done, total = store.progress(rater, exp)
-        item = store.next_item(rater, exp)
+        done, total, item = store.status(rater, exp)
         ctx: dict[str, Any] = {"rater": rater, "exp": exp, "done": done, "total": total, "error": error,
                                "form": form or {}, "question": QUESTIONS[exp.kind]}
         if item is None:
@@ -213,8 +212,7 @@ def create_app(store: Store) -> FastAPI:
         rater = current_rater(request)
         out = []
         for exp in store.experiments():
-            done, total = store.progress(rater, exp)
-            nxt = store.next_item(rater, exp)
+            done, total, nxt = store.status(rater, exp)
             out.append({"id": exp.id, "name": exp.name, "kind": exp.kind, "title": exp.title, "done": done,
                         "total": total, "next_item": None if nxt is None else nxt.item_id})
         return out

@@ -483,16 +483,20 @@ class Store:
         return [QueueItem(r["id"], r["item_id"], r["position"], r["clip_a"], r["clip_b"], bool(r["swapped"]))
                 for r in rows]
 
+    def status(self, rater: Rater, experiment: Experiment) -> tuple[int, int, QueueItem | None]:
+        """(answered, queue length, first unanswered item or None) from one read of the queue."""
+        queue = self.queue(rater, experiment)
+        answered = self._answered(rater.id, experiment.id)
+        nxt = next((q for q in queue if q.item_id not in answered), None)
+        return sum(q.item_id in answered for q in queue), len(queue), nxt
+
     def next_item(self, rater: Rater, experiment: Experiment) -> QueueItem | None:
         """The first unanswered item of the rater's queue, or None when it is done."""
-        answered = self._answered(rater.id, experiment.id)
-        return next((q for q in self.queue(rater, experiment) if q.item_id not in answered), None)
+        return self.status(rater, experiment)[2]
 
     def progress(self, rater: Rater, experiment: Experiment) -> tuple[int, int]:
         """(answered, queue length) for "12 / 30"."""
-        queue = self.queue(rater, experiment)
-        answered = self._answered(rater.id, experiment.id)
-        return sum(q.item_id in answered for q in queue), len(queue)
+        return self.status(rater, experiment)[:2]
 
     def _answered(self, rater_id: int, exp_id: int) -> set[int]:
         return {r[0] for r in self.db.execute(
