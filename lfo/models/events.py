@@ -23,7 +23,6 @@ hyper-parameters).
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -34,7 +33,7 @@ from torch import nn
 
 from lfo.capture.ecat_learning import SLOTS, LearningSession
 from lfo.features.events import feature_names, session_features
-from lfo.utils.atomic import atomic_path, write_json
+from lfo.models import persistence
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.events/1"
@@ -367,38 +366,28 @@ class EventModel:
     # -- persistence
     def save(self, folder: str | os.PathLike) -> Path:
         """Write ``model.pt`` and ``model.json`` into ``folder`` (atomically each)."""
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        with atomic_path(folder / "model.pt") as tmp:
-            torch.save(self.net.state_dict(), tmp)
-        write_json(folder / "model.json", {
+        return persistence.save_model(folder, self.net.state_dict(), {
             "format": FORMAT, "slots": list(SLOTS), "vocab": self.vocab, "combos": self.combos.tolist(),
             "feature_set": self.feature_set, "feature_names": feature_names(self.feature_set),
             "mean": self.mean.tolist(), "std": self.std.tolist(), "decoder": self.decoder, "hparams": asdict(self.hp),
             "transitions": self.transitions.tolist(),
         })
-        return folder
 
     @classmethod
     def load(cls, folder: str | os.PathLike) -> "EventModel":
         """Load a model folder written by :meth:`save`."""
         folder = Path(folder)
-        meta_path = folder / "model.json"
-        if not meta_path.exists() or not (folder / "model.pt").exists():
+        meta_path = folder / persistence.CONFIG
+        if not meta_path.exists() or not (folder / persistence.WEIGHTS).exists():
             raise InputError("no event model here (model.json + model.pt); train one with "
                              "`python -m lfo.train task=events`", folder)
-        try:
-            meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise InputError(f"malformed JSON ({exc})", meta_path) from exc
-        if meta.get("format") != FORMAT:
-            raise InputError(f"format is {meta.get('format')!r}, expected {FORMAT!r}", meta_path)
+        state, meta = persistence.load_model(folder, FORMAT)
         if meta["feature_names"] != feature_names(meta["feature_set"]):
             raise InputError("the model's feature names differ from this version's features; retrain it", meta_path)
         model = cls(meta["vocab"], np.asarray(meta["combos"]), meta["feature_set"],
                     EventHParams.from_dict(meta["hparams"]), meta["decoder"], np.asarray(meta["mean"]),
                     np.asarray(meta["std"]))
         model.transitions = np.asarray(meta.get("transitions", np.zeros((len(model.combos),) * 2)), float)
-        model.net.load_state_dict(torch.load(folder / "model.pt", weights_only=True))
+        model.net.load_state_dict(state)
         model.net.eval()
         return model
