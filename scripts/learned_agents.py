@@ -46,6 +46,8 @@ def main() -> None:
     cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "tasks" / "model" / "lstm.yaml"))
     hyper, train_cfg, data_cfg = split_config(cfg)
     demos = load_captures(args.data).demos
+    agent_params = {name: dict(OmegaConf.load(ROOT / "tasks" / "agent" / f"{name}.yaml").params)
+                    for name in {*args.agents.split(","), "lookahead_continuous"}}
     for split in (int(s) for s in args.splits.split(",")):
         tr, te = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), split)
         train, test = [demos[i] for i in tr], [demos[i] for i in te]
@@ -58,12 +60,10 @@ def main() -> None:
             row = {"action": action, "split": split, "rho": round(m["spearman_median"], 3),
                    "final_ge_0.8": round(m["final_ge_0.8_fraction"], 3), "auc_other": round(m["auc_other"], 3)}
             for name in args.agents.split(","):
-                params = dict(OmegaConf.load(ROOT / "tasks" / "agent" / f"{name}.yaml").params)
-                done = perform_layouts(action, name, params, layouts, table, model, args.layout_seed, 5.0, progress_bar=False)
+                done = perform_layouts(action, name, agent_params[name], layouts, table, model, args.layout_seed, 5.0, progress_bar=False)
                 row[name] = round(float(np.mean([evaluate(d, action) for d in done])), 3)
                 row[f"{name}_seconds"] = round(float(np.median([d.seconds for d in done])), 3)
-            params = dict(OmegaConf.load(ROOT / "tasks" / "agent" / "lookahead_continuous.yaml").params)
-            done = perform_layouts(action, "lookahead_continuous", params, layouts, table, RuleProgress(action),
+            done = perform_layouts(action, "lookahead_continuous", agent_params["lookahead_continuous"], layouts, table, RuleProgress(action),
                                    args.layout_seed, 5.0, progress_bar=False)
             row["rules_reward"] = round(float(np.mean([evaluate(d, action) for d in done])), 3)
             print(json.dumps(row), flush=True)
