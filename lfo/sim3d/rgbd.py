@@ -35,6 +35,7 @@ import cv2  # noqa: E402
 import mujoco  # noqa: E402
 
 from lfo.capture.constants import BLOCK_SIZE  # noqa: E402
+from lfo.capture.kinect import NoiseModel  # noqa: E402
 from lfo.sim3d.physics import GRIP_CLEARANCE  # noqa: E402
 from lfo.sim3d.render import Renderer  # noqa: E402
 from lfo.sim3d.scene import CameraPose, Scene, load_markers  # noqa: E402
@@ -48,10 +49,11 @@ OUT_OF_VIEW = np.array([0.0, 0.0, -10.0])
 
 @dataclass
 class DepthNoise:
-    """Kinect-like depth noise: sigma = a + b z^2 (metres), quantised to ``step``."""
+    """Kinect-like depth noise: sigma = a + b z^2 (metres), quantised to ``step`` (the Kinect
+    measures millimetres); a and b default to the geometric recorder's :class:`NoiseModel`."""
 
-    a: float = 0.0009
-    b: float = 0.0004
+    a: float = NoiseModel.depth_sigma0
+    b: float = NoiseModel.depth_sigma2
     step: float = 0.001
 
     def apply(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
