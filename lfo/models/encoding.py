@@ -71,7 +71,8 @@ class FeatureEncoder:
         x = np.asarray(raw, dtype=np.float32)
         if not x.flags.writeable:
             x = x.copy()
-        np.nan_to_num(x, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+        if not np.isfinite(x).all():  # the check is ~7x cheaper than the rewrite on the hot path
+            np.nan_to_num(x, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
         if self.mean is not None:  # in place: this runs on the agents' hot path
             x -= self.mean
             x /= self.scale
