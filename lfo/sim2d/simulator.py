@@ -9,12 +9,12 @@ Frames are produced at the capture rate and at the speed people slid the blocks.
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from lfo.capture.constants import DEFAULT_SPEED, FPS
-from lfo.capture.trajectory import Demonstration, Step, interpolate_steps, wrap_quarter
+from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
 from lfo.sim2d import geometry
 from lfo.sim2d.table import Table
 
@@ -89,7 +89,7 @@ class Sim2D:
         dist = np.hypot(d[:, 0], d[:, 1])
         return np.maximum(1, np.ceil(dist / self.speed * self.fps)).astype(int)
 
-    def move_frames(self, poses: np.ndarray, obj: int, targets: np.ndarray, pad: bool = True):
+    def move_frames(self, poses: np.ndarray, obj: int, targets: np.ndarray):
         """Frames of each candidate move, batched: ``(segs (N, T, 2, 3), lengths (N,))``.
 
         Frame ``k`` of a move of ``n`` frames is at fraction ``(k+1)/n`` of the slide, exactly as
@@ -110,10 +110,6 @@ class Sim2D:
         done = k >= n[:, None]
         segs[:, :, obj, 2] = np.where(done, targets[:, None, 2], segs[:, :, obj, 2])
         return segs, n
-
-    def frames(self, start: np.ndarray, steps: Iterable[Step]) -> np.ndarray:
-        """Dense frames ``(T, 2, 3)`` of a sequence of steps (refused steps add none)."""
-        return interpolate_steps(start, steps, fps=self.fps, speed=self.speed)
 
     def demonstration(self, start: np.ndarray, moving: int, steps: list[Step], **kw) -> Demonstration:
         """A performed :class:`Demonstration` in this simulator (``sim="2d"``, its speed and table)."""
