@@ -188,8 +188,6 @@ class Slide2DEnv(gym.Env):
         self.steps = []
         self._state = self.progress_model.begin(self.poses[None], self.moving)
         self._progress = float(np.asarray(self._state.progress).reshape(-1)[0])
-        if self.render_mode == "rgb_array":
-            self._frames = [self.poses.copy()]
         return self._obs(), self._info()
 
     def step(self, action):
@@ -206,14 +204,18 @@ class Slide2DEnv(gym.Env):
             self._state, self._progress = state, float(prog[0])
             self.poses = segs[0, -1].copy()
             self.poses[self.moving] = target
-        self.steps.append(Step(self.moving, tuple(float(v) for v in target), bool(ok),
-                               float(self._progress) if ok else None))
+        return self._outcome(before, bool(ok), target, frames)
+
+    def _outcome(self, before: float, ok: bool, to, frames: int, ended: bool = False, **info):
+        """Record the step (``to`` = where the block went, or the refused target) and return
+        Gymnasium's step tuple: reward = progress gain - refused penalty; terminated at the
+        threshold (or when ``ended``)."""
+        self.steps.append(Step(self.moving, tuple(float(v) for v in to), ok, float(self._progress) if ok else None))
         gain = self._progress - before
         penalty = 0.0 if ok else self.refused_penalty
-        reward = gain - penalty
-        terminated = self._progress >= self.threshold
-        return self._obs(), float(reward), bool(terminated), False, self._info(
-            ok=bool(ok), progress_gain=float(gain), refused_penalty=float(-penalty), frames=frames)
+        terminated = self._progress >= self.threshold or ended
+        return self._obs(), float(gain - penalty), bool(terminated), False, self._info(
+            ok=ok, progress_gain=float(gain), refused_penalty=float(-penalty), frames=frames, **info)
 
     def render(self):
         if self.render_mode != "rgb_array":

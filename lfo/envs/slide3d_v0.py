@@ -48,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfo.actions import sentence_for
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.capture.trajectory import Demonstration
 from lfo.envs.slide2d_v0 import Slide2DEnv
 from lfo.sim3d.physics import Hand
 from lfo.sim3d.scene import Scene
@@ -60,10 +60,7 @@ class Slide3DEnv(Slide2DEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, *args, render_mode: str | None = None, **kwargs):
-        super().__init__(*args, render_mode=None, **kwargs)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
-        self.render_mode = render_mode
+        super().__init__(*args, render_mode=render_mode, **kwargs)
         self.scene = Scene.build(table=self.sim.table.extent, block_size=self.sim.block_size)
         self.hand: Hand | None = None
         self._frames: list[np.ndarray] = []
@@ -98,15 +95,9 @@ class Slide3DEnv(Slide2DEnv):
             self._state, self._progress = state, float(np.asarray(prog).reshape(-1)[0])
             reached = self.poses[self.moving].copy()
             pushed = float(np.hypot(*(self.poses[1 - self.moving, :2] - static_before[:2])))
-        self.steps.append(Step(self.moving, tuple(float(v) for v in (reached if ok else target)), ok,
-                               float(self._progress) if ok else None))
         fallen = any(abs(self.scene.block_height(b) - self.sim.block_size / 2) > 0.02 for b in range(2))
-        gain = self._progress - before
-        penalty = 0.0 if ok else self.refused_penalty
-        terminated = self._progress >= self.threshold or fallen
-        return self._obs(), float(gain - penalty), bool(terminated), False, self._info(
-            ok=ok, progress_gain=float(gain), refused_penalty=float(-penalty), frames=frames,
-            reached=reached.tolist(), pushed=pushed, fallen=bool(fallen))
+        return self._outcome(before, ok, reached if ok else target, frames, ended=fallen,
+                             reached=reached.tolist(), pushed=pushed, fallen=bool(fallen))
 
     def render(self):
         if self.render_mode != "rgb_array":
