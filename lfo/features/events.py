@@ -32,6 +32,11 @@ from lfo.features.qsr import argd, cardir, mos, qtc_c
 ARGD = {"close": 1.5, "near": 3.0, "far": 6.0}
 FEATURE_SETS = ("qual", "quant", "both")
 _PAIRS = (("hand", "b0"), ("hand", "b1"), ("b0", "b1"))
+#: The Kinect v2 colour camera's centre in its (depth) camera coordinates, metres. Measured on
+#: ecat_learning: the lines from a bad-depth glyph corner to its exact (parallelogram) repair meet
+#: the z = 0 plane at x = -0.057 (IQR -0.063..-0.053), y = -0.003 (344 corners; see
+#: :func:`colour_camera_centre` and tests/events/test_features_events.py).
+COLOUR_CAMERA = np.array([-0.057, -0.003, 0.0])
 
 
 @dataclass(frozen=True)
@@ -109,19 +114,15 @@ def clean_faces(glyphs: np.ndarray, tol: float = 0.25) -> tuple[np.ndarray, np.n
     A corner is kept when its distances to other kept corners match a square of the session's
     glyph side (within ``tol``). Four consistent corners: the face as read. Three: the fourth is
     completed as a parallelogram (exact for a square). Two adjacent ones: an edge, completed later
-    with the block's normal from neighbouring frames (see :func:`complete_edges`). Fewer: NaN.
+    (see :func:`complete_edges`). Fewer: NaN.
 
     Returns:
         (faces (T, 2, 4, 3) with NaN where unusable or edge-only, edge_only mask (T, 2)).
     """
     g = np.array(glyphs, dtype=np.float64)
     side = _glyph_side(g)
-    d = np.linalg.norm(g[..., :, None, :] - g[..., None, :, :], axis=-1)  # (T,2,4,4)
-    idx = np.arange(4)
-    diag = (np.abs(idx[:, None] - idx[None, :]) == 2)
-    expected = np.where(diag, np.sqrt(2) * side, side)
-    ok = np.abs(d / expected - 1) < tol  # NaN compares False
-    full = ok[..., 0, 1] & ok[..., 1, 2] & ok[..., 2, 3] & ok[..., 3, 0] & ok[..., 0, 2] & ok[..., 1, 3]
+    ok = _corner_fits(g, side, tol)  # (T,2,4,4)
+    full = ok.all(axis=(-1, -2))
     out = np.where(full[..., None, None], g, np.nan)
     done = full.copy()
     for mid in range(4):  # triples (mid-1, mid, mid+1): complete the opposite corner
@@ -143,8 +144,85 @@ def clean_faces(glyphs: np.ndarray, tol: float = 0.25) -> tuple[np.ndarray, np.n
     return out, edge_only
 
 
-def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None = None) -> np.ndarray:
-    """Complete edge-only faces with the block's winding normal from the nearest full face in time."""
+def _along_rays(corner: np.ndarray, neighbour: np.ndarray, side: float) -> np.ndarray:
+    """Both points (2, 3) on the colour camera's ray through ``corner`` one glyph side from ``neighbour``.
+
+    The glyphs are found in the colour image and lifted to camera space with the depth at that
+    pixel, so a corner whose depth is the background is still on the right colour-camera ray
+    ``C + z r``; only its depth is wrong: ``|C + z r - p| = side`` has two roots (the closest point
+    twice where the ray misses that sphere).
+    """
+    r = (corner - COLOUR_CAMERA) / corner[2]
+    q = neighbour - COLOUR_CAMERA
+    a, b, c = r @ r, -2 * (r @ q), q @ q - side**2
+    disc = np.sqrt(max(b * b - 4 * a * c, 0.0))
+    return COLOUR_CAMERA + np.outer([(-b - disc) / (2 * a), (-b + disc) / (2 * a)], r)
+
+
+def square_from_rays(face: np.ndarray, i: int, side: float) -> np.ndarray:
+    """Complete a face (4, 3) whose edge ``(i, i+1)`` is good by re-measuring the other two corners along their rays.
+
+    Each far corner has two candidates (:func:`_along_rays`); the pair whose offsets from the
+    good edge agree best is a square's, and their mean offset completes it. For faces seen head-on
+    the depth of the far edge is poorly determined (block centres ~4 cm off, median, on the real
+    recordings), so this is the fallback for a block that never shows a whole face.
+    """
+    j, a, b = (i + 1) % 4, (i + 2) % 4, (i - 1) % 4
+    wa = _along_rays(face[a], face[j], side) - face[j]
+    wb = _along_rays(face[b], face[i], side) - face[i]
+    gap = np.linalg.norm(wa[:, None] - wb[None, :], axis=-1)
+    ka, kb = np.unravel_index(int(np.argmin(gap)), gap.shape)
+    w = (wa[ka] + wb[kb]) / 2
+    out = np.array(face, dtype=np.float64)
+    out[a], out[b] = face[j] + w, face[i] + w
+    return out
+
+
+def colour_camera_centre(glyphs: np.ndarray, min_error: float = 0.3) -> np.ndarray:
+    """Where the lines from bad-depth corners to their exact repairs meet z = 0 (median x, y; z = 0).
+
+    For faces with three consistent corners the fourth is known exactly (parallelogram); when its
+    measured depth is off by more than ``min_error`` metres, the measured and the true corner lie
+    on one colour-camera ray, which crosses z = 0 at the colour camera's centre. How
+    :data:`COLOUR_CAMERA` was measured; NaN where no such corner exists.
+    """
+    g = np.asarray(glyphs, dtype=np.float64)
+    ok = _corner_fits(g, _glyph_side(g), 0.25)
+    hits = []
+    for mid in range(4):
+        a, c, opp = (mid - 1) % 4, (mid + 1) % 4, (mid + 2) % 4
+        tri = ok[..., a, mid] & ok[..., mid, c] & ok[..., a, c] & ~ok[..., opp, mid]
+        true = g[..., a, :] + g[..., c, :] - g[..., mid, :]
+        seen = g[..., opp, :]
+        use = tri & np.isfinite(seen).all(-1) & (np.abs(seen[..., 2] - true[..., 2]) > min_error)
+        t, u = true[use], seen[use] - true[use]
+        hits.append(t - u * (t[:, 2:3] / u[:, 2:3]))
+    pts = np.concatenate(hits)
+    if not len(pts):
+        return np.full(3, np.nan)
+    return np.array([np.median(pts[:, 0]), np.median(pts[:, 1]), 0.0])
+
+
+def _corner_fits(face: np.ndarray, side: float, tol: float) -> np.ndarray:
+    """(..., 4, 4): whether corners k and l are as far apart as in a square of ``side`` (within ``tol``).
+
+    The diagonal is True for finite corners; NaN corners fit nothing.
+    """
+    d = np.linalg.norm(face[..., :, None, :] - face[..., None, :, :], axis=-1)
+    idx = np.arange(4)
+    expected = np.where(np.abs(idx[:, None] - idx[None, :]) == 2, np.sqrt(2) * side, side)
+    same = idx[:, None] == idx[None, :]
+    return np.where(same, np.isfinite(d), np.abs(d / np.where(same, 1.0, expected) - 1) < tol)  # NaN -> False
+
+
+def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None = None,
+                   raw: np.ndarray | None = None, tol: float = 0.25) -> np.ndarray:
+    """Complete edge-only faces with the block's winding normal from the nearest full face in time.
+
+    A block with no full face in the whole session (a static block whose glyph always has the same
+    two background corners) is completed from the ``raw`` corners along their colour-camera rays
+    (:func:`square_from_rays`), kept where the result fits a square within ``tol``.
+    """
     f = np.array(faces)
     full = np.isfinite(f).all(axis=(-1, -2))
     if side is None:
@@ -155,16 +233,22 @@ def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None 
     for blk in range(f.shape[1]):
         have = full[:, blk]
         need = np.nonzero(edge_only[:, blk])[0]
-        if not have.any() or not len(need):
+        if not len(need):
+            continue
+        if not have.any():
+            if raw is not None:
+                for k in need:
+                    i = _edge_start(f[k, blk])
+                    face = square_from_rays(np.where(np.isfinite(f[k, blk]), f[k, blk], raw[k, blk]), i, side)
+                    if np.isfinite(face).all() and _corner_fits(face, side, tol).all():
+                        f[k, blk] = face
             continue
         src = np.nonzero(have)[0]
         near = src[np.clip(np.searchsorted(src, need), 0, len(src) - 1)]
         near2 = src[np.clip(np.searchsorted(src, need) - 1, 0, len(src) - 1)]
         near = np.where(np.abs(near2 - need) < np.abs(near - need), near2, near)
         for k, tk in zip(need, near):
-            i = int(np.nonzero(np.isfinite(f[k, blk, :, 0]))[0][0])
-            if not np.isfinite(f[k, blk, (i + 1) % 4, 0]):
-                i = 3  # the pair is (3, 0)
+            i = _edge_start(f[k, blk])
             j = (i + 1) % 4
             e = _unit(f[k, blk, j] - f[k, blk, i])
             n = m[tk, blk] - (m[tk, blk] @ e) * e
@@ -175,10 +259,16 @@ def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None 
     return f
 
 
+def _edge_start(face: np.ndarray) -> int:
+    """The first corner i of an edge-only face's good edge (i, i+1)."""
+    i = int(np.nonzero(np.isfinite(face[:, 0]))[0][0])
+    return 3 if not np.isfinite(face[(i + 1) % 4, 0]) else i  # the pair (3, 0)
+
+
 def usable_faces(glyphs: np.ndarray) -> np.ndarray:
     """Cleaned and completed faces (T, 2, 4, 3); NaN where a block's face is unusable."""
     faces, edge_only = clean_faces(glyphs)
-    return complete_edges(faces, edge_only, _glyph_side(glyphs))
+    return complete_edges(faces, edge_only, _glyph_side(glyphs), raw=np.asarray(glyphs, dtype=np.float64))
 
 
 def face_frames(glyphs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

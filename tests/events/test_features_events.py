@@ -7,8 +7,8 @@ import pytest
 
 from events_synth import BLOCK, UP, face_corners, session_frames
 from lfo.capture.ecat_learning import LearningSession
-from lfo.features.events import (FEATURE_SETS, clean_faces, estimate_plane, feature_names, scene_tracks,
-                                 session_features, usable_faces)
+from lfo.features.events import (COLOUR_CAMERA, FEATURE_SETS, clean_faces, colour_camera_centre, estimate_plane,
+                                 feature_names, scene_tracks, session_features, usable_faces)
 
 
 def _session(prep="To", seed=0, noise=0.0):
@@ -32,11 +32,17 @@ def test_plane_orientation_flips_to_up_with_rig_side():
     assert (shoulders @ plane.ez > 0).all()
 
 
+def _background(corner: np.ndarray, depth: float) -> np.ndarray:
+    """What the Kinect reports for a glyph corner whose depth pixel sees ``depth``: the same colour-camera ray."""
+    return COLOUR_CAMERA + (corner - COLOUR_CAMERA) * (depth / corner[..., 2:])
+
+
 def test_bad_depth_corners_repaired():
     truth = np.stack([[face_corners(0.1 * i, 0.0), face_corners(0.4, 0.3)] for i in range(6)])
     g = truth.copy()
-    g[1, 0, 2, 2] += 2.0  # one corner sees the background
-    g[2, 0, 2:, 2] += 2.0  # two adjacent corners do
+    g[1, 0, 2] = _background(g[1, 0, 2], 3.0)  # one corner sees the background
+    g[2, 0, 2] = _background(g[2, 0, 2], 3.0)  # two adjacent corners do
+    g[2, 0, 3] = _background(g[2, 0, 3], 2.6)
     g[3, 1, :, :] = np.nan  # unusable face
     faces, edge_only = clean_faces(g)
     np.testing.assert_allclose(faces[1, 0], truth[1, 0], atol=1e-9)  # parallelogram completion
@@ -44,6 +50,55 @@ def test_bad_depth_corners_repaired():
     fixed = usable_faces(g)
     np.testing.assert_allclose(fixed[2, 0], truth[2, 0], atol=1e-6)  # completed with the neighbours' normal
     assert np.isnan(fixed[3, 1]).all()
+
+
+def test_a_block_whose_face_is_never_whole_is_completed_along_the_rays():
+    """A static block with the same two background corners in every frame has no whole face to borrow from."""
+    truth = np.stack([[face_corners(0.1 * i, 0.0), face_corners(0.4, 0.3)] for i in range(6)])
+    g = truth.copy()
+    g[:, 1, 2] = _background(g[0, 1, 2], 3.4)
+    g[:, 1, 3] = _background(g[0, 1, 3], 1.9)
+    assert clean_faces(g)[1][:, 1].all()  # edge-only in every frame
+    np.testing.assert_allclose(usable_faces(g)[:, 1], truth[:, 1], atol=1e-6)
+    g[:, 1, 2, 2] += 2.0  # off its ray (not what the sensor does): no square fits, the face stays unusable
+    assert not np.isfinite(usable_faces(g)[:, 1]).all(axis=(-1, -2)).any()
+
+
+def test_real_bad_corners_lie_on_colour_camera_rays(real_learning):
+    """The colour camera's centre is what the recordings show, and completing along the rays finds the block.
+
+    For real faces with three good corners the fourth is known exactly (parallelogram); moving one
+    more good corner to the background along its ray and completing the face from the rays must
+    put the block's centre near the exact one.
+    """
+    from lfo.capture.ecat_learning import read_sessions
+    from lfo.features.events import _corner_fits, _glyph_side, face_frames, square_from_rays
+
+    sessions = read_sessions(real_learning)
+    centre = colour_camera_centre(np.concatenate([s.glyphs for s in sessions]))
+    assert np.linalg.norm(centre - COLOUR_CAMERA) < 0.005
+    errors = []
+    for s in sessions:
+        g = s.glyphs
+        side = _glyph_side(g)
+        ok = _corner_fits(g, side, 0.25)
+        for t, b in zip(*np.nonzero(ok[..., 0, 1] & ok[..., 1, 2] & ok[..., 0, 2] & ~ok[..., 3, 0])):
+            exact = g[t, b].copy()
+            exact[3] = g[t, b, 0] + g[t, b, 2] - g[t, b, 1]
+            probe = g[t, b].copy()
+            probe[2] = _background(probe[2], probe[2, 2] + 2.0)  # corner 2 now sees the background too
+            c, n, _, _ = face_frames(np.stack([exact, square_from_rays(probe, 0, side)]))
+            centres = c - n * BLOCK / 2
+            errors.append(np.linalg.norm(centres[1] - centres[0]))
+    assert len(errors) > 100
+    assert np.median(errors) < 0.05  # metres; a lost block is filled in at the plane's origin, ~0.3 m off
+
+
+def test_real_sessions_lose_almost_no_block(real_learning):
+    from lfo.capture.ecat_learning import read_sessions
+
+    lost = [s.key for s in read_sessions(real_learning) if s.events and (scene_tracks(s)[0].seen.mean(0) < 0.3).any()]
+    assert len(lost) <= 3, lost  # 31 sessions lost a block before faces were completed along the rays
 
 
 def test_tracks_follow_the_push():
