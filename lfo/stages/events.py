@@ -13,6 +13,7 @@ Outputs in ``out_dir``: ``model/`` (state dict + JSON), ``metrics.json``, ``resu
 
 from __future__ import annotations
 
+import os
 import time
 from collections import Counter
 from pathlib import Path
@@ -35,7 +36,9 @@ PUBLISHED = [
 DECODER_NAMES = {"crf": "CRF (joint, per window)", "crf_seq": "CRF + Viterbi over the session's windows",
                  "independent": "independent heads"}
 _DEFAULTS = {"folds": 5, "split_seeds": 1, "feature_sets": list(FEATURE_SETS), "decoders": list(DECODERS),
-             "hparams": {}, "progress": True}
+             "hparams": {}, "progress": True, "workers": 0}
+#: The windows the cross-validation jobs read; set before the worker processes fork, so they inherit it.
+_JOB_WINDOWS: dict[str, WindowSet] = {}
 
 
 def session_folds(sessions: list[LearningSession], k: int, seed: int) -> dict[str, int]:
@@ -58,6 +61,48 @@ def session_folds(sessions: list[LearningSession], k: int, seed: int) -> dict[st
 
 def _training_loss(decoder: str) -> str:
     return "independent" if decoder == "independent" else "crf"
+
+
+def _fold_job(job: tuple) -> list[tuple[str, dict, np.ndarray, np.ndarray]]:
+    """Train on every fold but ``k`` and score fold ``k``: one (key, scores, true, pred) per decoder."""
+    fs, decoders, hp, fold, k, split_seed, train_seed = job
+    w = _JOB_WINDOWS[fs]
+    test = np.array([fold[s] == k for s in w.session])
+    tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
+    trained: dict[str, EventModel] = {}
+    out = []
+    for dec in decoders:
+        loss = _training_loss(dec)  # crf and crf_seq share one joint-trained model
+        if loss not in trained:
+            trained[loss] = EventModel.fit(tr, fs, hp, loss, seed=train_seed)
+        pred = trained[loss].predict(te, dec)
+        out.append((f"{fs}/{dec}", {"split_seed": split_seed, "fold": k, **scores(pred, te.labels)}, te.labels, pred))
+    return out
+
+
+def _run_jobs(jobs: list[tuple], workers: int, tick) -> list:
+    """Run the fold jobs in ``workers`` forked processes (in this one if 1), results in job order.
+
+    Each job seeds its own training, so the results do not depend on ``workers``.
+    """
+    if workers <= 1:
+        results = []
+        for job in jobs:
+            results.append(_fold_job(job))
+            tick(len(job[1]))
+        return results
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = [pool.submit(_fold_job, job) for job in jobs]
+        for fut, job in zip(futures, jobs):
+            fut.add_done_callback(_ticker(tick, len(job[1])))
+        return [f.result() for f in futures]
+
+
+def _ticker(tick, n: int):
+    return lambda _future: tick(n)
 
 
 def scores(pred: np.ndarray, true: np.ndarray) -> dict[str, float]:
@@ -142,7 +187,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     Args:
         data_path: an ``ecat_learning`` XML file or folder of them.
         cfg: the task config (``tasks/task/events.yaml``): folds, split_seeds, feature_sets,
-            decoders, hparams, progress.
+            decoders, hparams, progress, workers (processes for the cross-validation; 0 = up to 2).
         out_dir: where ``model/``, ``metrics.json``, ``results.md`` and the confusion PNGs go.
         seed: base seed of the fold splits and of training.
 
@@ -177,32 +222,31 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     runs: dict[str, list[dict]] = {f"{fs}/{dec}": [] for fs, dec in configs}
     held: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {k: [] for k in runs}
     base_runs: list[dict] = []
-    jobs = [(ss, k) for ss in range(int(cfg["split_seeds"])) for k in range(int(cfg["folds"]))]
+    jobs = []
+    first = windows[cfg["feature_sets"][0]]
+    for ss in range(int(cfg["split_seeds"])):
+        fold = session_folds(sessions, int(cfg["folds"]), seed + ss)
+        for k in range(int(cfg["folds"])):
+            jobs += [(fs, list(cfg["decoders"]), hp, fold, k, seed + ss, seed + 1000 * ss + k)
+                     for fs in cfg["feature_sets"]]
+            test = np.array([fold[s] == k for s in first.session])
+            tr, te = first.subset(np.nonzero(~test)[0]), first.subset(np.nonzero(test)[0])
+            base_runs.append({"split_seed": seed + ss, "fold": k, **scores(_majority(tr, te), te.labels)})
+    workers = int(cfg["workers"]) or min(2, os.cpu_count() or 1)
     bar = None
     if cfg["progress"]:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(jobs) * len(configs), desc="events CV", leave=False)
-    for ss, k in jobs:
-        fold = session_folds(sessions, int(cfg["folds"]), seed + ss)
-        for fs in cfg["feature_sets"]:
-            w = windows[fs]
-            test = np.array([fold[s] == k for s in w.session])
-            tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
-            trained: dict[str, EventModel] = {}
-            for dec in cfg["decoders"]:
-                loss = _training_loss(dec)  # crf and crf_seq share one joint-trained model
-                if loss not in trained:
-                    trained[loss] = EventModel.fit(tr, fs, hp, loss, seed=seed + 1000 * ss + k)
-                pred = trained[loss].predict(te, dec)
-                runs[f"{fs}/{dec}"].append({"split_seed": seed + ss, "fold": k, **scores(pred, te.labels)})
-                held[f"{fs}/{dec}"].append((te.labels, pred))
-                if bar is not None:
-                    bar.update()
-        w = windows[cfg["feature_sets"][0]]
-        test = np.array([fold[s] == k for s in w.session])
-        tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
-        base_runs.append({"split_seed": seed + ss, "fold": k, **scores(_majority(tr, te), te.labels)})
+        bar = tqdm(total=len(jobs) * len(cfg["decoders"]), desc=f"events CV ({workers} workers)", leave=False)
+    _JOB_WINDOWS.clear()
+    _JOB_WINDOWS.update(windows)
+    try:
+        for result in _run_jobs(jobs, workers, bar.update if bar is not None else lambda n: None):
+            for key, run, true, pred in result:
+                runs[key].append(run)
+                held[key].append((true, pred))
+    finally:
+        _JOB_WINDOWS.clear()
     if bar is not None:
         bar.close()
     summaries = {key: _summary(r) for key, r in runs.items()}

@@ -6,6 +6,7 @@ split_seeds: 1           # repeat the CV with this many fold shuffles (seed, see
 feature_sets: [qual, quant, both]
 decoders: [crf, crf_seq, independent]   # crf = joint MAP over training label combinations per window; crf_seq = + Viterbi over a session's windows; independent = per-slot argmax
 progress: true
+workers: 0               # processes for the cross-validation (0 = up to 2; results do not depend on it)
 hparams:
   encoder: conv          # conv (dilated temporal convolutions) | gru
   hidden: 32
@@ -20,4 +21,5 @@ hparams:
   weight_decay: 0.0001
   aux_weight: 0.5        # per-slot cross-entropy added to the CRF's joint likelihood
   threads: 1
+  ensemble: 3            # independently seeded networks, log-probabilities averaged
   pool_ends: true        # also pool the first and last encoder steps (where a stream starts and ends)

@@ -94,3 +94,13 @@ def test_stage_writes_model_metrics_table_and_plots(synthetic_dirs, tmp_path):
     assert "60%" in table and "independent heads" in table and "CRF (joint, per window)" in table
     assert sorted(p.name for p in root.glob("confusion_*.png")) == sorted(f"confusion_{s}.png" for s in SLOTS)
     assert 0 <= out["whole"] <= 1
+
+
+@pytest.mark.slow
+def test_stage_figures_do_not_depend_on_the_number_of_workers(synthetic_dirs, tmp_path):
+    cfg = {"folds": 2, "split_seeds": 1, "feature_sets": ["quant"], "decoders": ["crf_seq", "independent"],
+           "hparams": {**TINY, "epochs": 3, "ensemble": 2}, "progress": False}
+    one = run_events_stage(synthetic_dirs[0], {**cfg, "workers": 1}, tmp_path / "one", seed=3)
+    two = run_events_stage(synthetic_dirs[0], {**cfg, "workers": 2}, tmp_path / "two", seed=3)
+    runs = [json.loads((tmp_path / d / "metrics.json").read_text())["configs"] for d in ("one", "two")]
+    assert runs[0] == runs[1] and one["whole"] == two["whole"]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -44,7 +46,7 @@ def test_joint_decoder_overrides_an_impossible_slotwise_argmax():
     logits = [torch.tensor([[2.0, 0.0]]), torch.tensor([[0.0, 1.0]]), torch.zeros(1, 1), torch.zeros(1, 1),
               torch.zeros(1, 1)]
     # slot-wise argmax = (A, y), never seen; the joint MAP over {(A,x), (B,y)} must pick (A, x)
-    scores = model.net.joint_scores(logits, torch.from_numpy(model.combos))
+    scores = model.net.members[0].joint_scores(logits, torch.from_numpy(model.combos))
     assert model.combos[int(scores.argmax())].tolist() == [0, 0, 0, 0, 0]
 
 
@@ -66,9 +68,15 @@ def test_save_load_round_trip(tmp_path):
     model.save(tmp_path / "m")
     again = EventModel.load(tmp_path / "m")
     assert again.decoder == "independent" and again.allowed == model.allowed
+    first = [m.heads[0].weight for m in again.net.members]
+    assert len(first) == TINY.ensemble == 3 and not torch.equal(first[0], first[1])  # independently seeded members
     np.testing.assert_array_equal(again.predict(w), model.predict(w))
     with pytest.raises(InputError, match="no event model"):
         EventModel.load(tmp_path / "absent")
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    (tmp_path / "m" / "model.json").write_text(json.dumps({**meta, "hparams": {**meta["hparams"], "ensemble": 2}}))
+    with pytest.raises(InputError, match="unexpected"):
+        EventModel.load(tmp_path / "m")  # the weights hold 3 networks
 
 
 def test_bad_hyper_parameters_listed():
