@@ -22,7 +22,7 @@ members raised whole-event accuracy from 80 to 84 % (5 folds, two split seeds), 
 label changes inside a session, where single networks disagree.
 
 Saved as a folder: ``model.pt`` (state dict, ``torch.load(weights_only=True)``) and ``model.json``
-(format ``lfo.events/1``: vocabularies, allowed combinations, feature set, normalisation,
+(format ``lfo.events/2``: vocabularies, allowed combinations, feature set, normalisation,
 hyper-parameters).
 """
 
