@@ -92,7 +92,7 @@ class PolicyAgent(Agent):
 
     def make_env(self, model, sim) -> TimeLimit:
         env = Slide2DEnv(action=model.action, progress=model, discrete=self.discrete, speed=sim.speed,
-                         table=sim.table.extent, block_size=sim.block_size)
+                         table=sim.table.extent, block_size=sim.block_size, fps=sim.fps)
         return TimeLimit(env, max_episode_steps=self.max_moves)
 
     def build(self, env) -> None:

@@ -56,6 +56,7 @@ Terminated when progress ``>= threshold``. Truncation after ``max_episode_steps`
 | ``threshold`` | ``0.95`` | progress that ends the episode |
 | ``refused_penalty`` | ``0.02`` | reward subtracted for a refused move |
 | ``speed`` | model's or ``DEFAULT_SPEED`` | sliding speed (m/s) for the frames |
+| ``fps`` | ``FPS`` (30) | frame rate of the frames the progress model scores |
 | ``table``, ``block_size`` | the real table and cube | geometry |
 | ``render_mode`` | ``None`` | ``"rgb_array"`` for top-down frames |
 
@@ -75,7 +76,7 @@ from gymnasium import spaces
 
 from lfo.actions import parse_action, sentence_for
 from lfo.capture.configs import ConfigSet, Layout, load_configs
-from lfo.capture.constants import BLOCK_SIZE, TABLE_EXTENT
+from lfo.capture.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
 from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
 from lfo.sim2d import Sim2D, Table, random_layout
 from lfo.sim2d.grid import QualitativeGrid
@@ -94,7 +95,7 @@ class Slide2DEnv(gym.Env):
                  discrete: bool = False, layouts: str | os.PathLike | ConfigSet | None = None,
                  threshold: float = 0.95, refused_penalty: float = 0.02, speed: float | None = None,
                  table: tuple[float, float, float, float] = TABLE_EXTENT, block_size: float = BLOCK_SIZE,
-                 render_mode: str | None = None):
+                 render_mode: str | None = None, fps: float = FPS):
         if model_dir is not None:
             from lfo.models.progress import ProgressModel
 
@@ -107,7 +108,7 @@ class Slide2DEnv(gym.Env):
             table, block_size = layouts.table, layouts.block_size
         self.layouts = layouts
         self.sim = Sim2D(Table(tuple(table), float(block_size)),
-                         speed=speed or getattr(self.progress_model, "speed", None))
+                         speed=speed or getattr(self.progress_model, "speed", None), fps=fps)
         self.discrete = bool(discrete)
         self.grid = QualitativeGrid(block_size=float(block_size))
         self.threshold = float(threshold)

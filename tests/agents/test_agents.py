@@ -63,3 +63,12 @@ def test_policy_gradient_return_rises(name):
     assert r[-k:].mean() > r[:k].mean() + 0.02, r
     d = agent.perform(LAYOUTS[2], model, sim, np.random.default_rng(0))
     assert d.steps and d.planner == agent.name
+
+
+def test_policy_agents_train_at_the_simulators_frame_rate_and_speed():
+    """RL must see the frames the progress model will score at perform time (same rate, same speed)."""
+    from lfo.sim2d import Table
+
+    sim = Sim2D(Table(), speed=0.21, fps=15)
+    env = agents.make("reinforce_discrete").make_env(RuleProgress("closer"), sim)
+    assert env.unwrapped.sim.fps == 15 and env.unwrapped.sim.speed == pytest.approx(0.21)
