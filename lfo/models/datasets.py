@@ -119,9 +119,13 @@ def demo_poses(demo: Demonstration, speed: float, where: str = "trajectory") -> 
     return check_poses(demo.poses(speed=speed), where)
 
 
-def span_frames(demo: Demonstration) -> tuple[int, int]:
-    """The annotated span as frame indices into ``demo.poses()`` (the whole demo if unannotated)."""
-    n = len(demo.poses())
+def span_frames(demo: Demonstration, n_frames: int | None = None) -> tuple[int, int]:
+    """The annotated span as frame indices into ``demo.poses()`` (the whole demo if unannotated).
+
+    ``n_frames``: the length of the poses the span indexes, where they are not ``demo.poses()``'s
+    (a performed trajectory interpolated at a model's speed has its own frame count).
+    """
+    n = len(demo.poses()) if n_frames is None else int(n_frames)
     src = demo.source or {}
     if "span" in src and src["span"] is not None:
         s0, s1 = (int(v) for v in src["span"])

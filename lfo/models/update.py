@@ -32,7 +32,7 @@ def rated_sequences(positives: list[Demonstration], negatives: list[Demonstratio
         for i, d in enumerate(demos):
             poses = demo_poses(d, speed, f"{kind}s[{i}]")
             n = len(poses)
-            s0, s1 = span_frames(d)
+            s0, s1 = span_frames(d, n)  # the frames at the model's speed, not the default one
             target = ramp(n, s0, s1) if kind == "positive" else np.zeros(n, np.float32)
             out.append(Sequence(poses, d.moving, target, kind, i, weight=1.0))
     return out

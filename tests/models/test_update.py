@@ -34,3 +34,17 @@ def test_update_without_ratings_is_refused(tiny_progress, tmp_path):
     folder = tiny_progress.save(tmp_path / "m")
     with pytest.raises(InputError, match="at least one rated"):
         update(folder, [], [], tmp_path / "out")
+
+
+def test_a_performed_trajectory_ramps_to_one_at_its_last_frame_at_the_models_speed():
+    """Agent output (steps, no span) is interpolated at the model's speed; its ramp must end there."""
+    from lfo.capture.trajectory import Demonstration, Step
+    from lfo.models.update import rated_sequences
+
+    start = np.array([[0.0, 0.0, 0.0], [0.4, 0.0, 0.0]])
+    d = Demonstration(start=start, action="closer", moving=0,
+                      steps=[Step(0, (0.2, 0.0, 0.0)), Step(0, (0.25, 0.05, 0.0))])
+    for speed in (0.05, 0.4):  # slower and faster than the default speed
+        (seq,) = rated_sequences([d], [], speed)
+        assert len(seq.target) == len(d.poses(speed=speed))
+        assert seq.target[-1] == 1.0 and seq.target[0] == 0.0 and np.all(np.diff(seq.target) >= 0)
