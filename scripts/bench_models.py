@@ -57,10 +57,11 @@ def main(argv: list[str]) -> dict:
     train = [demos[i] for i in split_by_demo(demos, float(cfg["test_fraction"]), 0)[0]]
     if args.no_train:
         model, hist = train_progress(train, args.action, args.features, hyper, {"max_epochs": 1, "batches_per_epoch": 1},
-                                     data_cfg, 0, progress_bar=False)
+                                     data_cfg, 0, float(cfg["val_fraction"]), progress_bar=False)
     else:
         t0 = time.perf_counter()
-        model, hist = train_progress(train, args.action, args.features, hyper, train_cfg, data_cfg, 0, progress_bar=False)
+        model, hist = train_progress(train, args.action, args.features, hyper, train_cfg, data_cfg, 0,
+                                     float(cfg["val_fraction"]), progress_bar=False)
         out["train"] = {"action": args.action, "seconds": round(time.perf_counter() - t0, 2), "epochs": hist["epochs"],
                         "best_epoch": hist["best_epoch"], "stopped": hist["stopped"], "target_s": 120}
     rng = np.random.default_rng(0)

@@ -22,7 +22,7 @@ from lfo.actions import ACTIONS
 from lfo.capture.constants import DEFAULT_SPEED, FPS
 from lfo.capture.trajectory import Demonstration
 from lfo.models import persistence
-from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo
+from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo, VAL_FRACTION
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.progress import fit_and_featurize
 from lfo.models.training import Batch, fit
@@ -161,7 +161,7 @@ def confusion_matrix(true: list[int] | np.ndarray, pred: list[int] | np.ndarray,
 
 def train_classifier(demos: list[Demonstration], feature_set: str = "both", hyper: dict | None = None,
                      train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
-                     val_fraction: float = 0.15, log_dir: str | None = None, params: dict | None = None,
+                     val_fraction: float = VAL_FRACTION, log_dir: str | None = None, params: dict | None = None,
                      progress_bar: bool = True) -> tuple[ActionClassifier, dict]:
     """Train the 6-way classifier on ``demos`` (those with a known action); return (model, history)."""
     known = [d for d in demos if d.action in ACTIONS]

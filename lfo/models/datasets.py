@@ -144,6 +144,10 @@ def ramp(n: int, s0: int, s1: int) -> np.ndarray:
     return np.clip((t - s0) / max(s1 - s0, 1), 0.0, 1.0).astype(np.float32)
 
 
+#: Of the training demonstrations, the fraction held back for the validation curve (tasks/model/lstm.yaml).
+VAL_FRACTION = 0.1
+
+
 def split_by_demo(demos: list[Demonstration], test_fraction: float, seed: int) -> tuple[list[int], list[int]]:
     """Indices (train, test), stratified by action, whole demonstrations only.
 

@@ -32,7 +32,7 @@ from lfo.actions import parse_action
 from lfo.capture.constants import DEFAULT_SPEED, FPS
 from lfo.capture.trajectory import Demonstration
 from lfo.models import persistence
-from lfo.models.datasets import Sequence, check_poses, demo_poses, mean_speed, progress_sequences, rigid_copies, split_by_demo
+from lfo.models.datasets import Sequence, check_poses, demo_poses, mean_speed, progress_sequences, rigid_copies, split_by_demo, VAL_FRACTION
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.training import Batch, fit
 from lfo.utils.errors import InputError
@@ -240,11 +240,12 @@ def fit_and_featurize(enc: FeatureEncoder, train: list[Sequence], val: list[Sequ
 
 def train_progress(demos: list[Demonstration], action: str, feature_set: str = "both", hyper: dict | None = None,
                    train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
-                   val_fraction: float = 0.15, log_dir: str | None = None, params: dict | None = None,
+                   val_fraction: float = VAL_FRACTION, log_dir: str | None = None, params: dict | None = None,
                    progress_bar: bool = True) -> tuple[ProgressModel, dict]:
     """Train a progress model for ``action`` from ``demos`` (own action + others as negatives).
 
-    A ``val_fraction`` of the demonstrations (by demonstration) decides the plateau. Returns
+    A ``val_fraction`` of the demonstrations (by demonstration) gives the logged validation curve
+    (the plateau is on the training loss, see :func:`lfo.models.training.fit`). Returns
     (model, history); the history also lists the sequence kinds used.
     """
     action = parse_action(action)

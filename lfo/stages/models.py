@@ -27,7 +27,7 @@ import numpy as np
 from lfo.actions import ACTIONS, parse_action
 from lfo.capture.trajectory import Demonstration
 from lfo.models.classifier import confusion_matrix, train_classifier
-from lfo.models.datasets import CLASSES, ramp, span_frames, split_by_demo
+from lfo.models.datasets import CLASSES, ramp, span_frames, split_by_demo, VAL_FRACTION
 from lfo.models.metrics import roc_auc, spearman
 from lfo.models.progress import ProgressModel, train_progress
 from lfo.utils import atomic
@@ -111,7 +111,7 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     tr_idx, te_idx = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), seed)
     train = [demos[i] for i in tr_idx]
     test = [demos[i] for i in te_idx]
-    val_fraction = float(cfg.get("val_fraction", 0.15))
+    val_fraction = float(cfg.get("val_fraction", VAL_FRACTION))
     actions = list(ACTIONS) if cfg.get("all_actions", False) else [action]
     actions = [action] + [a for a in actions if a != action]
     present = {d.action for d in demos}
