@@ -40,22 +40,64 @@ from lfo.utils.errors import InputError
 FORMAT = "lfo.progress/1"
 
 #: Hyper-parameters and their defaults (tasks/model/lstm.yaml documents each).
-HYPER = {"hidden": 64, "layers": 1}
+HYPER = {"hidden": 64, "layers": 1, "sweep": False}
 
 
 class ProgressNet(nn.Module):
-    """LSTM -> linear -> logit per frame."""
+    """LSTM -> linear -> logit per frame, optionally fed the bearing swept so far.
 
-    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1):
+    ``sweep`` = the input columns of the clockwise and counter-clockwise cardinal-direction
+    changes (``d.cardir=cw``, ``d.cardir=ccw``): their running difference is the signed number of
+    sectors the mover has gone round the static block, and ``|sum| / 8`` (turns, either sense) is
+    an extra LSTM input. Why: an LSTM trained on ~15 "around" demonstrations counted sector
+    changes rather than summing them with their sign, so two swings to one side and back (net
+    sweep ~0) scored as a full "around". The running sum is carried in the recurrent state
+    ``(h, c, sweep)``, so continuations still extend a prefix exactly.
+    """
+
+    def __init__(self, n_in: int, hidden: int = 64, layers: int = 1, sweep: tuple[int, int] | None = None):
         super().__init__()
-        self.lstm = nn.LSTM(n_in, hidden, num_layers=layers, batch_first=True)
+        self.sweep = tuple(sweep) if sweep is not None else None
+        self.lstm = nn.LSTM(n_in + (1 if self.sweep else 0), hidden, num_layers=layers, batch_first=True)
         self.head = nn.Linear(hidden, 1)
 
     def forward(self, x: torch.Tensor, hc=None, last_only: bool = False):
-        y, hc = self.lstm(x, hc)
+        if self.sweep is None:
+            y, hc = self.lstm(x, hc)
+        else:
+            s0 = hc[2] if hc is not None else x.new_zeros(x.shape[0])
+            s = s0[:, None] + torch.cumsum(x[..., self.sweep[0]] - x[..., self.sweep[1]], dim=1)
+            y, (h, c) = self.lstm(torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1),
+                                  None if hc is None else (hc[0], hc[1]))
+            hc = (h, c, s[:, -1])
         if last_only:
             y = y[:, -1:]
         return self.head(y).squeeze(-1), hc
+
+
+def sweep_enabled(setting, action: str, feature_set: str = "qual") -> bool:
+    """``sweep`` in the hyper-parameters: a bool, or the list of actions whose models get the input.
+
+    A list (the default config) skips the ``quant`` feature set, which has no cardinal directions;
+    an explicit ``true`` with it is an error (:func:`sweep_columns`).
+    """
+    if isinstance(setting, (bool, int)):
+        return bool(setting)
+    try:
+        listed = action in {parse_action(a) for a in setting}
+    except TypeError:
+        raise InputError(f"sweep: expected true/false or a list of actions, got {setting!r}") from None
+    return listed and feature_set != "quant"
+
+
+def sweep_columns(names: list[str], enabled: bool) -> tuple[int, int] | None:
+    """The (cw, ccw) cardinal-change columns :class:`ProgressNet` sums, or None when ``enabled`` is off."""
+    if not enabled:
+        return None
+    try:
+        return names.index("d.cardir=cw"), names.index("d.cardir=ccw")
+    except ValueError:
+        raise InputError("sweep needs the qualitative columns d.cardir=cw/ccw (features qual or both)") from None
 
 
 @dataclass
@@ -72,14 +114,21 @@ class ProgressState:
     moving: int
     progress: np.ndarray
     frames: int
+    sweep: torch.Tensor | None = None  # (n,) sectors swept so far, for nets that sum them
 
     def __len__(self) -> int:
         return int(self.h.shape[1])
 
+    @property
+    def recurrent(self) -> tuple:
+        """The network's recurrent state: (h, c) or (h, c, sweep)."""
+        return (self.h, self.c) if self.sweep is None else (self.h, self.c, self.sweep)
+
     def select(self, i: int) -> "ProgressState":
         """The state of trajectory ``i`` alone."""
+        sweep = None if self.sweep is None else self.sweep[i : i + 1].clone()
         return ProgressState(self.h[:, i : i + 1].clone(), self.c[:, i : i + 1].clone(), self.last[i : i + 1].copy(),
-                             self.moving, self.progress[i : i + 1].copy(), self.frames)
+                             self.moving, self.progress[i : i + 1].copy(), self.frames, sweep)
 
 
 class ProgressModel:
@@ -151,8 +200,8 @@ class ProgressModel:
         """Run the prefix ``poses`` (T, 2, 3), T >= 1; return the state to extend from."""
         arr = check_poses(poses, "begin poses")
         _check_moving(moving)
-        p, (h, c) = self._run(self.encoder.encode(arr[None], moving))
-        return ProgressState(h, c, arr[-1:].copy(), moving, p[:, -1].astype(float), len(arr))
+        p, hc = self._run(self.encoder.encode(arr[None], moving))
+        return ProgressState(hc[0], hc[1], arr[-1:].copy(), moving, p[:, -1].astype(float), len(arr), *hc[2:])
 
     def extend(self, state: ProgressState, segs: np.ndarray) -> tuple[np.ndarray, ProgressState]:
         """Score ``N`` continuations ``segs`` (N, t, 2, 3) of ``state`` (one prefix, or N prefixes).
@@ -171,13 +220,15 @@ class ProgressModel:
         if len(state) not in (1, n):
             raise InputError(f"extend: state holds {len(state)} prefixes, segs {n} continuations")
         prev = np.broadcast_to(state.last, (n, 2, 3)) if len(state) == 1 else state.last
-        h, c = state.h, state.c
+        hc = state.recurrent
         if len(state) == 1 and n > 1:
-            h, c = h.expand(-1, n, -1).contiguous(), c.expand(-1, n, -1).contiguous()
+            hc = (hc[0].expand(-1, n, -1).contiguous(), hc[1].expand(-1, n, -1).contiguous(),
+                  *(s.expand(n).contiguous() for s in hc[2:]))
         feats = self.encoder.encode(segs, state.moving, prev=np.ascontiguousarray(prev))
-        p, (h2, c2) = self._run(feats, (h, c), last_only=True)
+        p, hc2 = self._run(feats, hc, last_only=True)
         end = p[:, -1].astype(float)
-        return end, ProgressState(h2, c2, segs[:, -1].copy(), state.moving, end, state.frames + segs.shape[1])
+        return end, ProgressState(hc2[0], hc2[1], segs[:, -1].copy(), state.moving, end, state.frames + segs.shape[1],
+                                  *hc2[2:])
 
     # ------------------------------------------------------------ persistence
     def to_config(self) -> dict:
@@ -199,7 +250,8 @@ class ProgressModel:
         try:
             enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
             hyper = {**HYPER, **cfg.get("hyper", {})}
-            net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+            net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]),
+                              sweep_columns(enc.names, bool(hyper["sweep"])))
             action = cfg["action"]
         except KeyError as exc:
             raise InputError(f"model.json lacks {exc}", folder) from None
@@ -252,6 +304,7 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     if not any(d.action == action for d in demos):
         raise InputError(f"no demonstrations of {action!r} to train on (got actions {sorted({str(d.action) for d in demos})})")
     hyper = {**HYPER, **(hyper or {})}
+    hyper["sweep"] = sweep_enabled(hyper["sweep"], action, feature_set)
     rng = np.random.default_rng(seed)
     tr_idx, va_idx = split_by_demo(demos, val_fraction, seed + 1)
     tr_demos, va_demos = [demos[i] for i in tr_idx], [demos[i] for i in va_idx]
@@ -261,7 +314,7 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     enc = FeatureEncoder(feature_set, params)
     fit_and_featurize(enc, train, val)
     torch.manual_seed(seed)
-    net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]))
+    net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
     hist = fit(net, train, val, progress_loss, train_cfg, seed, log_dir, desc=f"progress-{action}", progress_bar=progress_bar)
     speeds = [mean_speed(d) for d in demos if d.action == action]
     speed = float(np.median([s for s in speeds if s > 0])) if any(s > 0 for s in speeds) else DEFAULT_SPEED

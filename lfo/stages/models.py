@@ -48,7 +48,7 @@ _CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
     """(hyper, train_cfg, data_cfg) from the flat ``tasks/model/lstm.yaml`` mapping."""
     cfg = dict(cfg_model or {})
-    hyper = {k: cfg[k] for k in ("hidden", "layers") if k in cfg}
+    hyper = {k: cfg[k] for k in ("hidden", "layers", "sweep") if k in cfg}
     train_cfg = {k: cfg[k] for k in _TRAIN_KEYS if k in cfg}
     data_cfg = {k: (list(cfg[k]) if k in ("warps", "scale_range", "scale_actions") else cfg[k]) for k in _DATA_KEYS if k in cfg}
     return hyper, train_cfg, data_cfg

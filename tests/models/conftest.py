@@ -36,6 +36,16 @@ def tiny_progress(demos):
 
 
 @pytest.fixture(scope="session")
+def tiny_sweep_progress(demos):
+    """A tiny progress model whose LSTM is also fed the bearing swept so far (``sweep``)."""
+    from lfo.models.progress import train_progress
+
+    model, _ = train_progress(demos, "around", "qual", {**TINY, "sweep": True}, TINY_TRAIN,
+                              {"warps": [], "stopped": 1}, seed=0, progress_bar=False)
+    return model
+
+
+@pytest.fixture(scope="session")
 def tiny_classifier(demos):
     from lfo.models.classifier import train_classifier
 

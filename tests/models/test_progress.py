@@ -27,7 +27,9 @@ def test_score_poses_batched_equals_one_by_one(tiny_progress, demos):
     assert np.allclose(both[1], tiny_progress.score_poses(batch[1], 0), atol=1e-5)
 
 
-def test_begin_extend_equals_scoring_the_whole_sequence(tiny_progress):
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress"])
+def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
+    tiny_progress = request.getfixturevalue(which)
     d = make_demo("around", np.random.default_rng(11), moving=1)
     poses = d.frames
     rng = np.random.default_rng(0)
@@ -55,7 +57,9 @@ def test_dense_and_sparse_steps_score_alike(tiny_progress):
     assert np.allclose(tiny_progress.progress([performed])[0], tiny_progress.progress([captured])[0])
 
 
-def test_save_load_round_trip_gives_the_same_scores(tiny_progress, demos, tmp_path):
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress"])
+def test_save_load_round_trip_gives_the_same_scores(which, demos, tmp_path, request):
+    tiny_progress = request.getfixturevalue(which)
     tiny_progress.save(tmp_path / "m")
     cfg = json.loads((tmp_path / "m" / "model.json").read_text())
     assert cfg["format"] == "lfo.progress/1" and cfg["version"] == "v1" and cfg["action"] == "around"
@@ -128,3 +132,23 @@ def test_latest_model_dir_prefers_the_newest_update(tiny_progress, tmp_path):
     tiny_progress.save(tmp_path / "progress" / "v2")
     tiny_progress.version = "v1"
     assert persistence.latest_model_dir(tmp_path / "progress") == tmp_path / "progress" / "v2"
+
+
+def test_the_sweep_input_is_the_net_number_of_sectors_gone_round():
+    """Three sectors clockwise then three back: the net sweep (and the LSTM's extra input) returns to 0."""
+    from lfo.models.progress import ProgressNet
+
+    net = ProgressNet(4, hidden=3, sweep=(1, 2))  # column 1 = d.cardir=cw, column 2 = d.cardir=ccw
+    x = torch.zeros(1, 8, 4)
+    x[0, 1:4, 1] = 1.0
+    x[0, 4:7, 2] = 1.0
+    _, (h, c, s) = net(x)
+    assert float(s[0]) == 0.0
+    _, (_, _, s_half) = net(x[:, :4])
+    assert float(s_half[0]) == 3.0
+    _, (_, _, s_cont) = net(x[:, 4:], (h, c, s_half))  # carried in the recurrent state
+    assert float(s_cont[0]) == 0.0
+    with pytest.raises(InputError, match="d.cardir"):
+        from lfo.models.progress import sweep_columns
+
+        sweep_columns(["a", "b"], True)
