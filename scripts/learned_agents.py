@@ -41,7 +41,7 @@ def main() -> None:
     from lfo.models.progress import train_progress
     from lfo.perform import perform_layouts
     from lfo.sim2d import Table, random_layouts
-    from lfo.stages.models import progress_metrics, split_config
+    from lfo.stages.models import min_grades, clean_positives, progress_metrics, split_config
 
     cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "tasks" / "model" / "lstm.yaml"))
     hyper, train_cfg, data_cfg = split_config(cfg)
@@ -52,7 +52,8 @@ def main() -> None:
         tr, te = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), split)
         train, test = [demos[i] for i in tr], [demos[i] for i in te]
         for action in args.actions.split(","):
-            model, _ = train_progress(train, action, args.features, hyper, train_cfg, data_cfg, split,
+            own, _ = clean_positives(train, action, min_grades(cfg))
+            model, _ = train_progress(own, action, args.features, hyper, train_cfg, data_cfg, split,
                                       float(cfg.get("val_fraction", 0.1)), None, progress_bar=False)
             m = progress_metrics(model, test)
             table = Table(block_size=model.block_size)

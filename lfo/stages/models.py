@@ -45,6 +45,15 @@ _DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", 
 _CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 
 
+def min_grades(cfg: dict) -> dict:
+    """``clean_positives`` of the model config: {action: lowest own-rule grade of a positive}."""
+    raw = dict(cfg.get("clean_positives") or {})
+    try:
+        return {parse_action(a): float(v) for a, v in raw.items()}
+    except (TypeError, ValueError):
+        raise InputError(f"clean_positives: expected a mapping of action to a grade in [0, 1], got {raw!r}") from None
+
+
 def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
     """(hyper, train_cfg, data_cfg) from the flat ``tasks/model/lstm.yaml`` mapping."""
     cfg = dict(cfg_model or {})
@@ -80,6 +89,29 @@ def progress_metrics(model: ProgressModel, test: list[Demonstration]) -> dict:
         "final_reversed": f_rev.round(4).tolist(),
         "auc_other": roc_auc(f_own, f_other), "auc_reversed": roc_auc(f_own, f_rev),
     }
+
+
+def clean_positives(demos: list[Demonstration], action: str, min_grades: dict | None) -> tuple[list, list[str]]:
+    """The training demonstrations for ``action``'s progress model, and the ids of those left out.
+
+    ``min_grades`` maps an action to the lowest grade its own rule (:func:`lfo.evaluate.rules.evaluate`)
+    must give a demonstration of it for it to be a positive; demonstrations of other actions are
+    all kept (they are negatives). Why: 5 of the 19 captured "around" demonstrations sweep less
+    than 130 degrees round the other block; as positives they taught the model that a short arc
+    is a complete "around", and the agents stopped there. Held-out demonstrations are never filtered.
+    """
+    floor = (min_grades or {}).get(action)
+    if floor is None:
+        return list(demos), []
+    from lfo.evaluate.rules import evaluate
+
+    keep, dropped = [], []
+    for d in demos:
+        if d.action == action and evaluate(d, action) < float(floor):
+            dropped.append(_demo_id(d))
+        else:
+            keep.append(d)
+    return keep, dropped
 
 
 def _demo_id(d: Demonstration) -> str:
@@ -123,12 +155,14 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
                      "progress": {}, "histories": {}}
     for a in actions:
         t0 = time.perf_counter()
-        model, hist = train_progress(train, a, feature_set, hyper, train_cfg, data_cfg, seed, val_fraction,
+        own, dropped = clean_positives(train, a, min_grades(cfg))
+        model, hist = train_progress(own, a, feature_set, hyper, train_cfg, data_cfg, seed, val_fraction,
                                      str(out_dir / "tb" / f"progress-{a}"), progress_bar=progress_bar)
         seconds = time.perf_counter() - t0
         models[a] = model
         m = progress_metrics(model, test)
         m.update({"train_seconds": seconds, "epochs": hist["epochs"], "best_epoch": hist["best_epoch"],
+                  "positives_left_out": dropped,
                   "stopped": hist["stopped"], "sequences": hist["sequences"]})
         metrics["progress"][a] = m
         metrics["histories"][f"progress-{a}"] = {"train_loss": hist["train_loss"], "val_loss": hist["val_loss"]}

@@ -7,6 +7,7 @@ classifier_label_smoothing: 0.1  # cross-entropy label smoothing of the classifi
 classifier_ensemble: 1  # classifier networks of different seeds, probabilities averaged (3 did not help)
 end_weight: 2.0         # loss weight of the completed frames of own-action sequences (where final progress is read)
 layers: 1               # stacked LSTM layers
+clean_positives: {around: 0.5}  # an action's training demos its own rule grades below this are not its positives (held-out: never)
 sweep: [around, past]   # these actions' LSTMs also get the bearing swept round the static block (net sectors, |sum|/8; qual/both)
 lr: 0.003               # Adam learning rate
 weight_decay: 1.0e-05   # Adam L2 penalty
