@@ -152,11 +152,12 @@ def _along_rays(corner: np.ndarray, neighbour: np.ndarray, side: float) -> np.nd
     ``C + z r``; only its depth is wrong: ``|C + z r - p| = side`` has two roots (the closest point
     twice where the ray misses that sphere).
     """
-    r = (corner - COLOUR_CAMERA) / corner[2]
-    q = neighbour - COLOUR_CAMERA
-    a, b, c = r @ r, -2 * (r @ q), q @ q - side**2
-    disc = np.sqrt(max(b * b - 4 * a * c, 0.0))
-    return COLOUR_CAMERA + np.outer([(-b - disc) / (2 * a), (-b + disc) / (2 * a)], r)
+    with np.errstate(invalid="ignore", divide="ignore"):  # a non-finite corner gives NaN, rejected by the caller
+        r = (corner - COLOUR_CAMERA) / corner[2]
+        q = neighbour - COLOUR_CAMERA
+        a, b, c = r @ r, -2 * (r @ q), q @ q - side**2
+        disc = np.sqrt(max(b * b - 4 * a * c, 0.0))
+        return COLOUR_CAMERA + np.outer([(-b - disc) / (2 * a), (-b + disc) / (2 * a)], r)
 
 
 def square_from_rays(face: np.ndarray, i: int, side: float) -> np.ndarray:

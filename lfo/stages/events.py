@@ -13,9 +13,11 @@ Outputs in ``out_dir``: ``model/`` (state dict + JSON), ``metrics.json``, ``resu
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
 from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -85,15 +87,12 @@ def _run_jobs(jobs: list[tuple], workers: int, tick) -> list:
 
     Each job seeds its own training, so the results do not depend on ``workers``.
     """
-    if workers <= 1:
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():  # the workers inherit the windows
         results = []
         for job in jobs:
             results.append(_fold_job(job))
             tick(len(job[1]))
         return results
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = [pool.submit(_fold_job, job) for job in jobs]
         for fut, job in zip(futures, jobs):
