@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +23,33 @@ from lfo.capture.configs import Layout
 from lfo.capture.trajectory import Demonstration, Step
 from lfo.sim2d import Sim2D
 from lfo.sim2d.grid import QualitativeGrid
+from lfo.utils.errors import InputError
+
+
+#: The search agents' default minimum gain per move, per action ("default" for the rest).
+#: Why 0.03: with the learned rewards, moves worth +0.01 after a performance undid it (past
+#: split 0: 0.68 with 0.005, 1.00 with 0.03). Why less for "around": the last sectors of a circle
+#: add only ~0.01 of learned progress each, and at 0.03 the agents stopped at 250-290 degrees,
+#: short of the rule's 300 (around with learned rewards, 3 splits: 0.85 at 0.03, 0.93 at 0.003).
+MIN_GAIN: dict[str, float] = {"default": 0.03, "around": 0.003}
+
+
+def min_gain_for(setting, action: str | None) -> float:
+    """A search agent's ``min_gain`` for ``action``: a number, or a mapping by action (actions it lacks, and
+    "default", fall back to :data:`MIN_GAIN`)."""
+    if isinstance(setting, Mapping):
+        table = {**MIN_GAIN, **{str(k): float(v) for k, v in setting.items()}}
+        return float(table.get(str(action), table["default"]))
+    return float(setting)
+
+
+def check_min_gain(setting):
+    """``setting`` if it is a number or a mapping of numbers; InputError naming it otherwise."""
+    try:
+        min_gain_for(setting, None)
+    except (TypeError, ValueError):
+        raise InputError(f"min_gain: expected a number or a mapping of action to number, got {setting!r}") from None
+    return dict(setting) if isinstance(setting, Mapping) else float(setting)
 
 
 class Agent:

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.agents.base import Agent, Episode, continuous_candidates, discrete_candidates, over_budget
+from lfo.agents.base import (MIN_GAIN, Agent, Episode, check_min_gain, continuous_candidates, discrete_candidates,
+                             min_gain_for, over_budget)
 
 
 class GreedyAgent(Agent):
@@ -22,17 +23,17 @@ class GreedyAgent(Agent):
         discrete: use the qualitative grid instead of sampled continuous targets.
         candidates: continuous candidates per step.
         max_steps: most moves per demonstration.
-        min_gain: a step must gain more than this.
+        min_gain: a step must gain more than this (a number, or by action: :data:`lfo.agents.base.MIN_GAIN`).
         target: stop once progress reaches this.
         patience: moves taken without beating the best progress before giving up.
     """
 
     def __init__(self, discrete: bool = False, candidates: int = 128, max_steps: int = 10,
-                 min_gain: float = 0.03, target: float = 0.98, patience: int = 2):
+                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 2):
         self.discrete = discrete
         self.candidates = int(candidates)
         self.max_steps = int(max_steps)
-        self.min_gain = float(min_gain)
+        self.min_gain = check_min_gain(min_gain)
         self.target = float(target)
         self.patience = int(patience)
         self.name = "greedy-discrete" if discrete else "greedy-continuous"
@@ -42,6 +43,7 @@ class GreedyAgent(Agent):
 
     def perform(self, layout, model, sim, rng, time_budget=None):
         ep = Episode.begin(layout, model, sim)
+        min_gain = min_gain_for(self.min_gain, getattr(model, "action", None))
         best, best_len, waited = ep.progress, 0, 0
         while len(ep.steps) < self.max_steps and best < self.target and not over_budget(ep, time_budget):
             scored = ep.score(self.propose(ep, rng))
@@ -50,7 +52,7 @@ class GreedyAgent(Agent):
             i = int(np.argmax(scored.progress))
             prog, state = ep.exact(scored, i)  # the move's own frames, without the padding rest
             ep.commit(scored.targets[i], prog, state)
-            if prog > best + self.min_gain:
+            if prog > best + min_gain:
                 best, best_len, waited = prog, len(ep.steps), 0
             else:
                 waited += 1

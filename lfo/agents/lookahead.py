@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.agents.base import Agent, Episode, continuous_candidates, discrete_candidates, over_budget
+from lfo.agents.base import (MIN_GAIN, Agent, Episode, check_min_gain, continuous_candidates, discrete_candidates,
+                             min_gain_for, over_budget)
 
 
 class LookaheadAgent(Agent):
@@ -22,24 +23,26 @@ class LookaheadAgent(Agent):
         width: beams kept per level.
         candidates: continuous candidates per beam and level.
         max_steps: most moves per demonstration.
-        min_gain: a level must improve the best progress by more than this.
+        min_gain: a level must improve the best progress by more than this (a number, or by action:
+            :data:`lfo.agents.base.MIN_GAIN`).
         target: stop once progress reaches this.
         patience: levels without a new best before giving up.
     """
 
     def __init__(self, discrete: bool = False, width: int = 4, candidates: int = 96, max_steps: int = 10,
-                 min_gain: float = 0.03, target: float = 0.98, patience: int = 1):
+                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 1):
         self.discrete = discrete
         self.width = int(width)
         self.candidates = int(candidates)
         self.max_steps = int(max_steps)
-        self.min_gain = float(min_gain)
+        self.min_gain = check_min_gain(min_gain)
         self.target = float(target)
         self.patience = int(patience)
         self.name = "lookahead-discrete" if discrete else "lookahead-continuous"
 
     def perform(self, layout, model, sim, rng, time_budget=None):
         root = Episode.begin(layout, model, sim)
+        min_gain = min_gain_for(self.min_gain, getattr(model, "action", None))
         beams, best, waited = [root], root, 0
         for _ in range(self.max_steps):
             if best.progress >= self.target or over_budget(root, time_budget):
@@ -70,7 +73,7 @@ class LookaheadAgent(Agent):
                 break
             level_best = max(new_beams, key=lambda e: e.progress)
             beams = new_beams
-            if level_best.progress > best.progress + self.min_gain:
+            if level_best.progress > best.progress + min_gain:
                 best, waited = level_best, 0
             else:
                 waited += 1

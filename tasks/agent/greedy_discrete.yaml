@@ -2,5 +2,5 @@
 name: greedy_discrete
 params:
   max_steps: 10
-  min_gain: 0.03        # a move must gain this much: smaller gains were moves that undid a performance
+  min_gain: {default: 0.03, around: 0.003}  # a move must gain this much (lfo.agents.base.MIN_GAIN says why)
   target: 0.98

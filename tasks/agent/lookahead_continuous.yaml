@@ -4,6 +4,6 @@ params:
   width: 6              # beams kept per level
   candidates: 96        # sampled target poses per beam and level
   max_steps: 10
-  min_gain: 0.03        # a move must gain this much: smaller gains were moves that undid a performance
+  min_gain: {default: 0.03, around: 0.003}  # a move must gain this much (lfo.agents.base.MIN_GAIN says why)
   target: 0.98
   patience: 3           # levels without a new best before giving up (around/past need detours)

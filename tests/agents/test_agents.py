@@ -72,3 +72,21 @@ def test_policy_agents_train_at_the_simulators_frame_rate_and_speed():
     sim = Sim2D(Table(), speed=0.21, fps=15)
     env = agents.make("reinforce_discrete").make_env(RuleProgress("closer"), sim)
     assert env.unwrapped.sim.fps == 15 and env.unwrapped.sim.speed == pytest.approx(0.21)
+
+
+def test_min_gain_by_action():
+    """The search agents stop on smaller gains for "around" than for the other actions (see MIN_GAIN)."""
+    from lfo.agents.base import MIN_GAIN, min_gain_for
+
+    agent = agents.make("lookahead_continuous")
+    assert min_gain_for(agent.min_gain, "around") == MIN_GAIN["around"] < min_gain_for(agent.min_gain, "past") == 0.03
+    assert min_gain_for(0.01, "around") == 0.01  # a number applies to every action
+    assert min_gain_for({"past": 0.1}, "past") == 0.1 and min_gain_for({"past": 0.1}, "closer") == 0.03
+    with pytest.raises(InputError, match="min_gain"):
+        agents.make("greedy_continuous", min_gain="lots")
+    # a larger minimum gain can only end a search sooner (same layout, model and seed)
+    model, sim = RuleProgress("around"), Sim2D()
+    steps = [len(agents.make("greedy_continuous", min_gain=g).perform(LAYOUTS[0], model, sim,
+                                                                      np.random.default_rng(0)).steps)
+             for g in (0.003, 0.5)]
+    assert steps[1] <= steps[0] and steps[1] <= 3
