@@ -68,6 +68,38 @@ class Agent:
         return f"{type(self).__name__}()"
 
 
+class SearchAgent(Agent):
+    """What greedy and look-ahead search share: candidate moves, the stopping settings, the name.
+
+    Args:
+        discrete: use the qualitative grid instead of sampled continuous targets.
+        candidates: continuous candidates per step (per beam for look-ahead).
+        max_steps: most moves per demonstration.
+        min_gain: a step (level) must gain more than this: a number, or by action (:data:`MIN_GAIN`).
+        target: stop once progress reaches this.
+        patience: steps (levels) without beating the best progress before giving up.
+    """
+
+    kind = "search"  # the name's first part: greedy, lookahead
+
+    def __init__(self, discrete: bool, candidates: int, max_steps: int, min_gain, target: float, patience: int):
+        self.discrete = discrete
+        self.candidates = int(candidates)
+        self.max_steps = int(max_steps)
+        self.min_gain = check_min_gain(min_gain)
+        self.target = float(target)
+        self.patience = int(patience)
+        self.name = f"{self.kind}-{'discrete' if discrete else 'continuous'}"
+
+    def propose(self, ep: Episode, rng: np.random.Generator) -> np.ndarray:
+        """Candidate targets for the mover from ``ep``'s current state."""
+        return discrete_candidates(ep) if self.discrete else continuous_candidates(ep, rng, self.candidates)
+
+    def gain_needed(self, model) -> float:
+        """The minimum gain for ``model``'s action."""
+        return min_gain_for(self.min_gain, getattr(model, "action", None))
+
+
 @dataclass
 class Scored:
     """Candidate moves of one step: legal targets, their progress and model states."""

@@ -12,38 +12,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.agents.base import (MIN_GAIN, Agent, Episode, check_min_gain, continuous_candidates, discrete_candidates,
-                             min_gain_for, over_budget)
+from lfo.agents.base import MIN_GAIN, Episode, SearchAgent, over_budget
 
 
-class GreedyAgent(Agent):
-    """Greedy search over candidate moves.
+class GreedyAgent(SearchAgent):
+    """Greedy search over candidate moves (arguments: :class:`~lfo.agents.base.SearchAgent`)."""
 
-    Args:
-        discrete: use the qualitative grid instead of sampled continuous targets.
-        candidates: continuous candidates per step.
-        max_steps: most moves per demonstration.
-        min_gain: a step must gain more than this (a number, or by action: :data:`lfo.agents.base.MIN_GAIN`).
-        target: stop once progress reaches this.
-        patience: moves taken without beating the best progress before giving up.
-    """
+    kind = "greedy"
 
     def __init__(self, discrete: bool = False, candidates: int = 128, max_steps: int = 10,
                  min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 2):
-        self.discrete = discrete
-        self.candidates = int(candidates)
-        self.max_steps = int(max_steps)
-        self.min_gain = check_min_gain(min_gain)
-        self.target = float(target)
-        self.patience = int(patience)
-        self.name = "greedy-discrete" if discrete else "greedy-continuous"
-
-    def propose(self, ep: Episode, rng: np.random.Generator) -> np.ndarray:
-        return discrete_candidates(ep) if self.discrete else continuous_candidates(ep, rng, self.candidates)
+        super().__init__(discrete, candidates, max_steps, min_gain, target, patience)
 
     def perform(self, layout, model, sim, rng, time_budget=None):
         ep = Episode.begin(layout, model, sim)
-        min_gain = min_gain_for(self.min_gain, getattr(model, "action", None))
+        min_gain = self.gain_needed(model)
         best, best_len, waited = ep.progress, 0, 0
         while len(ep.steps) < self.max_steps and best < self.target and not over_budget(ep, time_budget):
             scored = ep.score(self.propose(ep, rng))

@@ -11,47 +11,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.agents.base import (MIN_GAIN, Agent, Episode, check_min_gain, continuous_candidates, discrete_candidates,
-                             min_gain_for, over_budget)
+from lfo.agents.base import MIN_GAIN, Episode, SearchAgent, over_budget
 
 
-class LookaheadAgent(Agent):
+class LookaheadAgent(SearchAgent):
     """Beam search over candidate moves.
 
     Args:
-        discrete: use the qualitative grid instead of sampled continuous targets.
-        width: beams kept per level.
-        candidates: continuous candidates per beam and level.
-        max_steps: most moves per demonstration.
-        min_gain: a level must improve the best progress by more than this (a number, or by action:
-            :data:`lfo.agents.base.MIN_GAIN`).
-        target: stop once progress reaches this.
-        patience: levels without a new best before giving up.
+        width: beams kept per level; the others as :class:`~lfo.agents.base.SearchAgent` (per
+            level: ``candidates`` per beam, ``min_gain`` and ``patience`` over levels).
     """
+
+    kind = "lookahead"
 
     def __init__(self, discrete: bool = False, width: int = 4, candidates: int = 96, max_steps: int = 10,
                  min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 1):
-        self.discrete = discrete
+        super().__init__(discrete, candidates, max_steps, min_gain, target, patience)
         self.width = int(width)
-        self.candidates = int(candidates)
-        self.max_steps = int(max_steps)
-        self.min_gain = check_min_gain(min_gain)
-        self.target = float(target)
-        self.patience = int(patience)
-        self.name = "lookahead-discrete" if discrete else "lookahead-continuous"
 
     def perform(self, layout, model, sim, rng, time_budget=None):
         root = Episode.begin(layout, model, sim)
-        min_gain = min_gain_for(self.min_gain, getattr(model, "action", None))
+        min_gain = self.gain_needed(model)
         beams, best, waited = [root], root, 0
         for _ in range(self.max_steps):
             if best.progress >= self.target or over_budget(root, time_budget):
                 break
-            children = []  # (progress, beam index, scored, candidate index)
+            children = []  # (progress, beam index, candidate index)
             scored_all = []
             for b, ep in enumerate(beams):
-                cands = discrete_candidates(ep) if self.discrete else continuous_candidates(ep, rng, self.candidates)
-                sc = ep.score(cands)
+                sc = ep.score(self.propose(ep, rng))
                 scored_all.append(sc)
                 children += [(float(p), b, i) for i, p in enumerate(sc.progress)]
             if not children:
