@@ -64,7 +64,8 @@ def qualitative_names(params: QSRParams | None = None) -> list[str]:
     return names
 
 
-def _check_set(feature_set: str) -> str:
+def check_set(feature_set: str) -> str:
+    """``feature_set`` if it is one of :data:`FEATURE_SETS`; InputError otherwise."""
     if feature_set not in FEATURE_SETS:
         raise InputError(f"unknown feature set {feature_set!r}; expected one of {', '.join(FEATURE_SETS)}")
     return feature_set
@@ -72,7 +73,7 @@ def _check_set(feature_set: str) -> str:
 
 def feature_names(feature_set: str = "both", params: QSRParams | None = None) -> list[str]:
     """Column names of :func:`extract`'s output for ``feature_set`` (length D)."""
-    _check_set(feature_set)
+    check_set(feature_set)
     names = []
     if feature_set in ("quant", "both"):
         names += list(quantitative.NAMES)
@@ -170,7 +171,7 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     Raises:
         InputError: bad shapes, NaN poses, a moving index other than 0/1, an unknown set.
     """
-    _check_set(feature_set)
+    check_set(feature_set)
     params = params or QSRParams()
     poses, mov, prev = _validate(poses, moving, prev)
     if not (np.isfinite(block_size) and block_size > 0):

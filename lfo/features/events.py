@@ -26,11 +26,11 @@ from lfo.capture.constants import BLOCK_SIZE
 from lfo.capture.ecat_learning import HAND_JOINTS, LearningSession
 
 from lfo.features.qsr import CARDIR_LABELS as CARDIR
-from lfo.features.qsr import argd, cardir, mos, qtc_c
+from lfo.features.encode import check_set
+from lfo.features.qsr import QSRParams, argd, cardir, mos, qtc_c
 
-#: Qualitative distance labels (thresholds in block sizes), as in ``lfo.features.QSRParams``.
-ARGD = {"close": 1.5, "near": 3.0, "far": 6.0}
-FEATURE_SETS = ("qual", "quant", "both")
+#: The qualitative distance bins (block sizes) are the progress features' (``QSRParams().argd``).
+_QSR = QSRParams()
 _PAIRS = (("hand", "b0"), ("hand", "b1"), ("b0", "b1"))
 #: The Kinect v2 colour camera's centre in its (depth) camera coordinates, metres. Measured on
 #: ecat_learning: the lines from a bad-depth glyph corner to its exact (parallelogram) repair meet
@@ -125,11 +125,10 @@ def clean_faces(glyphs: np.ndarray, tol: float = 0.25) -> tuple[np.ndarray, np.n
     full = ok.all(axis=(-1, -2))
     out = np.where(full[..., None, None], g, np.nan)
     done = full.copy()
-    for mid in range(4):  # triples (mid-1, mid, mid+1): complete the opposite corner
-        a, c, opp = (mid - 1) % 4, (mid + 1) % 4, (mid + 2) % 4
-        tri = ~done & ok[..., a, mid] & ok[..., mid, c] & ok[..., a, c]
+    for opp, tri, fourth in _triples(g, ok):  # three consistent corners: complete the opposite one
+        tri = tri & ~done
         face = g.copy()
-        face[..., opp, :] = g[..., a, :] + g[..., c, :] - g[..., mid, :]
+        face[..., opp, :] = fourth
         out = np.where(tri[..., None, None], face, out)
         done |= tri
     edge_only = np.zeros(g.shape[:-2], bool)
@@ -142,6 +141,14 @@ def clean_faces(glyphs: np.ndarray, tol: float = 0.25) -> tuple[np.ndarray, np.n
         edge_only |= pair
         done |= pair
     return out, edge_only
+
+
+def _triples(g: np.ndarray, ok: np.ndarray):
+    """For each corner ``opp``: (opp, where the other three corners fit a square, the parallelogram's
+    fourth corner from them) -- exact for a square."""
+    for mid in range(4):
+        a, c, opp = (mid - 1) % 4, (mid + 1) % 4, (mid + 2) % 4
+        yield opp, ok[..., a, mid] & ok[..., mid, c] & ok[..., a, c], g[..., a, :] + g[..., c, :] - g[..., mid, :]
 
 
 def _along_rays(corner: np.ndarray, neighbour: np.ndarray, side: float) -> np.ndarray:
@@ -190,10 +197,8 @@ def colour_camera_centre(glyphs: np.ndarray, min_error: float = 0.3) -> np.ndarr
     g = np.asarray(glyphs, dtype=np.float64)
     ok = _corner_fits(g, _glyph_side(g), 0.25)
     hits = []
-    for mid in range(4):
-        a, c, opp = (mid - 1) % 4, (mid + 1) % 4, (mid + 2) % 4
-        tri = ok[..., a, mid] & ok[..., mid, c] & ok[..., a, c] & ~ok[..., opp, mid]
-        true = g[..., a, :] + g[..., c, :] - g[..., mid, :]
+    for opp, tri, true in _triples(g, ok):
+        tri = tri & ~ok[..., opp, (opp + 2) % 4]  # the fourth corner does not fit
         seen = g[..., opp, :]
         use = tri & np.isfinite(seen).all(-1) & (np.abs(seen[..., 2] - true[..., 2]) > min_error)
         t, u = true[use], seen[use] - true[use]
@@ -240,7 +245,7 @@ def complete_edges(faces: np.ndarray, edge_only: np.ndarray, side: float | None 
             if raw is not None:
                 for k in need:
                     i = _edge_start(f[k, blk])
-                    face = square_from_rays(np.where(np.isfinite(f[k, blk]), f[k, blk], raw[k, blk]), i, side)
+                    face = square_from_rays(raw[k, blk], i, side)  # the edge's corners are the raw ones
                     if np.isfinite(face).all() and _corner_fits(face, side, tol).all():
                         f[k, blk] = face
             continue
@@ -432,12 +437,12 @@ def _rotation_rate(normals: np.ndarray) -> np.ndarray:
 def qualitative(tr: SceneTracks, block_size: float = BLOCK_SIZE, params: EventParams = EventParams()) -> np.ndarray:
     """Qualitative relations per frame (T, D_qual) as one-hot / {-1,0,1} numbers."""
     pts = _points(tr)
-    thr = {k: v * block_size for k, v in ARGD.items()}
+    thr = {k: v * block_size for k, v in _QSR.argd.items()}
     cols = []
     for a, b in _PAIRS:
         cd = cardir(pts[a], pts[b])
         ad = argd(np.linalg.norm(pts[a] - pts[b], axis=-1), thr)
-        cols += [_onehot(cd, CARDIR), _onehot(ad, sorted(thr, key=thr.get)),
+        cols += [_onehot(cd, CARDIR), _onehot(ad, _QSR.argd_labels),
                  qtc_c(pts[a], pts[b], params.qtc).astype(np.float32),  # frame 0: all 0
                  _changed(cd)[:, None], _changed(ad)[:, None]]
     for k in ("hand", "b0", "b1"):
@@ -474,11 +479,11 @@ def quantitative(tr: SceneTracks, block_size: float = BLOCK_SIZE) -> np.ndarray:
 
 def feature_names(feature_set: str = "both") -> list[str]:
     """Names of the columns :func:`session_features` returns for ``feature_set``."""
-    _check_set(feature_set)
+    check_set(feature_set)
     qual: list[str] = []
     for a, b in _PAIRS:
         p = f"{a}-{b}"
-        qual += [f"{p}.cardir={c}" for c in CARDIR] + [f"{p}.argd={k}" for k in sorted(ARGD, key=ARGD.get)]
+        qual += [f"{p}.cardir={c}" for c in CARDIR] + [f"{p}.argd={k}" for k in _QSR.argd_labels]
         qual += [f"{p}.qtc{q}" for q in (1, 2, 4, 5)] + [f"{p}.cardir_changed", f"{p}.argd_changed"]
     qual += ["hand.mos", "b0.mos", "b1.mos", "b0.rolling", "b1.rolling", "hand.low", "hand.ahead_of_b0",
              "hand.ahead_of_b1"]
@@ -493,15 +498,10 @@ def feature_names(feature_set: str = "both") -> list[str]:
     return {"qual": qual, "quant": quant, "both": qual + quant}[feature_set]
 
 
-def _check_set(feature_set: str) -> None:
-    if feature_set not in FEATURE_SETS:
-        raise ValueError(f"unknown feature set {feature_set!r}; expected one of {', '.join(FEATURE_SETS)}")
-
-
 def session_features(session: LearningSession, feature_set: str = "both", block_size: float = BLOCK_SIZE,
                      params: EventParams = EventParams()) -> np.ndarray:
     """Per-frame features (T, D) float32 of one session for ``feature_set`` in qual | quant | both."""
-    _check_set(feature_set)
+    check_set(feature_set)
     tr, _ = scene_tracks(session, block_size, params)
     parts = []
     if feature_set in ("qual", "both"):

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from lfo.capture.ecat_learning import SLOTS, LearningSession, read_sessions
-from lfo.features.events import FEATURE_SETS, feature_names, session_features
+from lfo.features.encode import FEATURE_SETS, check_set
+from lfo.features.events import feature_names, session_features
 from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
 from lfo.utils.atomic import atomic_path, write_json, write_text
 from lfo.utils.errors import InputError
@@ -199,8 +200,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     if unknown:
         raise InputError(f"unknown events option(s) {sorted(unknown)}; expected some of {sorted(_DEFAULTS)}")
     for fs in cfg["feature_sets"]:
-        if fs not in FEATURE_SETS:
-            raise InputError(f"unknown feature set {fs!r}; expected some of {', '.join(FEATURE_SETS)}")
+        check_set(fs)
     for dec in cfg["decoders"]:
         if dec not in DECODERS:
             raise InputError(f"unknown decoder {dec!r}; expected some of {', '.join(DECODERS)}")

@@ -7,7 +7,8 @@ import pytest
 
 from events_synth import BLOCK, UP, face_corners, session_frames
 from lfo.capture.ecat_learning import LearningSession
-from lfo.features.events import (COLOUR_CAMERA, FEATURE_SETS, clean_faces, colour_camera_centre, estimate_plane,
+from lfo.features.encode import FEATURE_SETS
+from lfo.features.events import (COLOUR_CAMERA, clean_faces, colour_camera_centre, estimate_plane,
                                  feature_names, scene_tracks, session_features, usable_faces)
 
 
