@@ -209,13 +209,14 @@ class SlotEnsemble(nn.Module):
         super().__init__()
         self.members = nn.ModuleList(members)
 
-    def log_probs(self, windows: WindowSet, normalise, combos: torch.Tensor | None) -> list[np.ndarray] | np.ndarray:
-        """Mean joint log-probabilities (N, K) over ``combos``, or with ``combos=None`` the mean per-slot ones."""
-        x, xs = torch.from_numpy(normalise(windows.x)), torch.from_numpy(normalise(windows.xs))
-        pos, mask = torch.from_numpy(windows.pos), torch.from_numpy(windows.mask)
+    def log_probs(self, inputs: tuple[torch.Tensor, ...], combos: torch.Tensor | None) -> list[np.ndarray] | np.ndarray:
+        """Mean joint log-probabilities (N, K) over ``combos``, or with ``combos=None`` the mean per-slot ones.
+
+        ``inputs``: the window stream, session stream, window position and in-window mask (:class:`SlotNet`).
+        """
         outs = []
         for net in self.members:
-            logits = net(x, xs, pos, mask)
+            logits = net(*inputs)
             if combos is not None:
                 outs.append(net.joint_scores(logits, combos).log_softmax(-1).numpy())
             else:
@@ -272,7 +273,8 @@ class EventModel:
     """Slot classifier over event windows (see the module docstring)."""
 
     def __init__(self, vocab: list[list[str]], combos: np.ndarray, feature_set: str, hp: EventHParams,
-                 decoder: str = "crf", mean: np.ndarray | None = None, std: np.ndarray | None = None):
+                 decoder: str = "crf", mean: np.ndarray | None = None, std: np.ndarray | None = None,
+                 seed: int | None = None):
         if decoder not in DECODERS:
             raise InputError(f"unknown decoder {decoder!r}; expected one of {', '.join(DECODERS)}")
         self.vocab, self.feature_set, self.hp, self.decoder = vocab, feature_set, hp, decoder
@@ -281,7 +283,12 @@ class EventModel:
         d = len(feature_names(feature_set))
         self.mean = np.zeros(d, np.float32) if mean is None else np.asarray(mean, np.float32)
         self.std = np.ones(d, np.float32) if std is None else np.asarray(std, np.float32)
-        self.net = SlotEnsemble([SlotNet(d, [len(v) for v in vocab], hp) for _ in range(max(1, hp.ensemble))])
+        members = []
+        for j in range(max(1, hp.ensemble)):  # member j's initial weights from seed + MEMBER_SEED_STEP * j
+            if seed is not None:
+                torch.manual_seed(seed + MEMBER_SEED_STEP * j)
+            members.append(SlotNet(d, [len(v) for v in vocab], hp))
+        self.net = SlotEnsemble(members)
 
     # -- labels <-> indices
     def encode(self, labels: np.ndarray) -> np.ndarray:
@@ -318,27 +325,22 @@ class EventModel:
         if len(windows.x) == 0:
             raise InputError("no labelled windows to train on")
         torch.set_num_threads(max(1, hp.threads))
-        torch.manual_seed(seed)
         vocab = [sorted(set(windows.labels[:, s])) for s in range(len(SLOTS))]
         flat = windows.x.reshape(-1, windows.x.shape[-1])
         # a floor on the spread and a clip keep a rare (or, in training, absent) one-hot from exploding
-        model = cls(vocab, np.zeros((0, 5)), feature_set, hp, decoder, flat.mean(0), np.maximum(flat.std(0), 0.1))
+        model = cls(vocab, np.zeros((0, 5)), feature_set, hp, decoder, flat.mean(0), np.maximum(flat.std(0), 0.1),
+                    seed=seed)
         y = model.encode(windows.labels)
         combos, combo_idx = np.unique(y, axis=0, return_inverse=True)
         model.combos = combos.astype(np.int64)
         model.transitions = transition_counts(windows, combo_idx.reshape(-1), len(combos))
-        data = (torch.from_numpy(model._normalise(windows.x)), torch.from_numpy(model._normalise(windows.xs)),
-                torch.from_numpy(windows.pos), torch.from_numpy(windows.mask))
+        data = model._tensors(windows)
         yt, ct = torch.from_numpy(y), torch.from_numpy(combo_idx.reshape(-1).astype(np.int64))
         comb = torch.from_numpy(model.combos)
         n = len(yt)
         # members train side by side (one epoch each in turn), each with its own seed, shuffling and optimiser
         members = []
         for j, net in enumerate(model.net.members):
-            torch.manual_seed(seed + MEMBER_SEED_STEP * j)
-            for m in net.modules():  # re-draw the initial weights from the member's own seed
-                if m is not net and hasattr(m, "reset_parameters"):
-                    m.reset_parameters()
             opt = torch.optim.AdamW(net.parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
             sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=hp.lr, total_steps=hp.epochs * (-(-n // hp.batch)))
             members.append((net, opt, sched, np.random.default_rng(seed + MEMBER_SEED_STEP * j)))
@@ -378,6 +380,11 @@ class EventModel:
     def _normalise(self, x: np.ndarray) -> np.ndarray:
         return np.clip((x - self.mean) / self.std, -CLIP, CLIP).astype(np.float32)
 
+    def _tensors(self, windows: WindowSet) -> tuple[torch.Tensor, ...]:
+        """The network's inputs: normalised window and session streams, window position, in-window mask."""
+        return (torch.from_numpy(self._normalise(windows.x)), torch.from_numpy(self._normalise(windows.xs)),
+                torch.from_numpy(windows.pos), torch.from_numpy(windows.mask))
+
     # -- inference
     @torch.no_grad()
     def predict_indices(self, windows: WindowSet, decoder: str | None = None) -> np.ndarray:
@@ -387,11 +394,11 @@ class EventModel:
             raise InputError(f"unknown decoder {decoder!r}; expected one of {', '.join(DECODERS)}")
         self.net.eval()
         if decoder != "independent":
-            joint = self.net.log_probs(windows, self._normalise, torch.from_numpy(self.combos))
+            joint = self.net.log_probs(self._tensors(windows), torch.from_numpy(self.combos))
             if decoder == "crf_seq":
                 return self.combos[sequence_decode(windows, joint, self.transitions)]
             return self.combos[joint.argmax(-1)]
-        return np.stack([lp.argmax(-1) for lp in self.net.log_probs(windows, self._normalise, None)], axis=1)
+        return np.stack([lp.argmax(-1) for lp in self.net.log_probs(self._tensors(windows), None)], axis=1)
 
     def predict(self, windows: WindowSet, decoder: str | None = None) -> np.ndarray:
         """Windows -> (N, 5) labels in the data's vocabulary."""
