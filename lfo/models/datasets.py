@@ -274,7 +274,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     for i, d in items:
         poses = d.poses()
         n = len(poses)
-        s0, s1 = span_frames(d)
+        s0, s1 = span_frames(d, n)
         if d.action != action:
             if cfg.get("other", True):
                 w = float(cfg.get("other_weight", 1.0))
@@ -336,7 +336,7 @@ def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, c
         label = ACTIONS.index(d.action)
         poses = d.poses()
         n = len(poses)
-        s0, s1 = span_frames(d)
+        s0, s1 = span_frames(d, n)
         target = ramp(n, s0, s1)
         out.append(Sequence(poses, d.moving, target, "own", i, label))
         for f in cfg.get("warps", [0.6, 1.6]):

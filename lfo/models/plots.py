@@ -49,7 +49,7 @@ def predicted_vs_true(path: Path, model: ProgressModel, test: list[Demonstration
     own = [d for d in test if d.action == model.action]
     plt, fig, ax = _fig(1, 2, size=(10, 4))
     for d, p in zip(own, model.progress(own)):
-        t = ramp(len(p), *span_frames(d))
+        t = ramp(len(p), *span_frames(d, len(p)))
         ax[0].plot(np.arange(len(p)) / d.fps, p, lw=1)
         ax[0].plot(np.arange(len(p)) / d.fps, t, "k:", lw=0.6)
         ax[1].plot(t, p, ".", ms=2)

@@ -75,6 +75,11 @@ class ProgressNet(nn.Module):
         return self.head(y).squeeze(-1), hc
 
 
+def build_net(enc: FeatureEncoder, hyper: dict) -> ProgressNet:
+    """The network ``hyper`` (merged with :data:`HYPER`, ``sweep`` resolved to a bool) describes for ``enc``'s columns."""
+    return ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
+
+
 def sweep_enabled(setting, action: str, feature_set: str = "qual") -> bool:
     """``sweep`` in the hyper-parameters: a bool, or the list of actions whose models get the input.
 
@@ -250,8 +255,7 @@ class ProgressModel:
         try:
             enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
             hyper = {**HYPER, **cfg.get("hyper", {})}
-            net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]),
-                              sweep_columns(enc.names, bool(hyper["sweep"])))
+            net = build_net(enc, hyper)
             action = cfg["action"]
         except KeyError as exc:
             raise InputError(f"model.json lacks {exc}", folder) from None
@@ -314,7 +318,7 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     enc = FeatureEncoder(feature_set, params)
     fit_and_featurize(enc, train, val)
     torch.manual_seed(seed)
-    net = ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
+    net = build_net(enc, hyper)
     hist = fit(net, train, val, progress_loss, train_cfg, seed, log_dir, desc=f"progress-{action}", progress_bar=progress_bar)
     speeds = [mean_speed(d) for d in demos if d.action == action]
     speed = float(np.median([s for s in speeds if s > 0])) if any(s > 0 for s in speeds) else DEFAULT_SPEED

@@ -77,7 +77,7 @@ def progress_metrics(model: ProgressModel, test: list[Demonstration]) -> dict:
     if not own:
         raise InputError(f"no held-out demonstrations of {model.action!r}: need at least two of each action")
     curves = model.progress(own)
-    rhos = [spearman(p, ramp(len(p), *span_frames(d))) for p, d in zip(curves, own)]
+    rhos = [spearman(p, ramp(len(p), *span_frames(d, len(p)))) for p, d in zip(curves, own)]
     f_own = np.array([p[-1] for p in curves])
     f_other = model.final_progress(other) if other else np.zeros(0)
     f_rev = model.final_progress([reversed_demo(d) for d in own])
@@ -172,7 +172,9 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     matrix = [[float(models[c].final_progress([d for d in test if d.action == r]).mean()) for c in models] for r in rows]
     metrics["progress_matrix"] = {"rows": rows, "columns": list(models), "mean_final_progress": matrix}
     t0 = time.perf_counter()
-    clf_hyper = {**hyper, "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32))),
+    progress_only = ("sweep",)
+    clf_hyper = {**{k: v for k, v in hyper.items() if k not in progress_only},
+                 "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32))),
                  **{k: cfg[f"classifier_{k}"] for k in _CLASSIFIER_KEYS if f"classifier_{k}" in cfg}}
     clf, hist = train_classifier(train, feature_set, clf_hyper, train_cfg, data_cfg, seed, val_fraction,
                                  str(out_dir / "tb" / "classifier"), progress_bar=progress_bar)
