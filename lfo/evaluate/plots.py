@@ -59,13 +59,12 @@ def rl_curves(curves: Mapping[str, list[dict]], path: str | os.PathLike, title: 
 
 
 def bars(values: Mapping[str, float], path: str | os.PathLike, ylabel: str, title: str = "",
-         errors: Mapping[str, float] | None = None, log: bool = False, reference: float | None = None) -> None:
+         log: bool = False, reference: float | None = None) -> None:
     """One bar per agent (e.g. evaluator score or seconds per demonstration)."""
     plt = _plt()
     names = list(values)
     fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(names) + 1.5), 3.8))
-    err = [errors.get(n, 0.0) for n in names] if errors else None
-    ax.bar(range(len(names)), [values[n] for n in names], yerr=err, color="#4a78b5", capsize=3)
+    ax.bar(range(len(names)), [values[n] for n in names], color="#4a78b5")
     if reference is not None:
         ax.axhline(reference, color="#c0392b", ls="--", lw=1)
     ax.set_xticks(range(len(names)), names, rotation=30, ha="right", fontsize=8)

@@ -32,15 +32,14 @@ It reaches 1 a little beyond each rule's threshold, so progress >= 0.95 means th
 from __future__ import annotations
 
 import math
-from typing import Sequence
 
 import numpy as np
 
 from lfo.actions import ACTIONS, parse_action
 from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import Demonstration
+from lfo.capture.trajectory import Demonstration, wrap_pi
 from lfo.sim2d import geometry
-from lfo.sim2d.rule_progress import CONTACT, RuleProgress, RuleState, _wrap_pi
+from lfo.sim2d.rule_progress import CONTACT, RuleProgress, RuleState
 
 #: Block sizes of interpenetration still read as touching, not overlapping (tracking noise in captures).
 OVERLAP_TOL = 0.1
@@ -65,7 +64,7 @@ def measure(poses: np.ndarray, moving: int, block_size: float = BLOCK_SIZE) -> d
     d = np.linalg.norm(m[:, :2] - s[:, :2], axis=1) / bs
     g = geometry.gap(m, s, bs) / bs
     bearing = np.arctan2(m[:, 1] - s[:, 1], m[:, 0] - s[:, 0])
-    sweep = float(np.sum(_wrap_pi(np.diff(bearing)))) if len(poses) > 1 else 0.0
+    sweep = float(np.sum(wrap_pi(np.diff(bearing)))) if len(poses) > 1 else 0.0
     p0, p1 = m[0, :2], m[-1, :2]
     sc = np.median(s[:, :2], axis=0)
     line = p1 - p0
@@ -120,9 +119,4 @@ def evaluate(demo: Demonstration, action: str) -> float:
     return grade(measure(_span_poses(demo), demo.moving, demo.block_size), action)
 
 
-def evaluate_all(demos: Sequence[Demonstration], action: str) -> np.ndarray:
-    """:func:`evaluate` for each demonstration."""
-    return np.array([evaluate(d, action) for d in demos], dtype=float)
-
-
-__all__ = ["ACTIONS", "RuleProgress", "RuleState", "evaluate", "evaluate_all", "grade", "measure"]
+__all__ = ["ACTIONS", "RuleProgress", "RuleState", "evaluate", "grade", "measure"]

@@ -47,12 +47,11 @@ has_prev              1           {0, 1}           0 on a first frame with no pr
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.trajectory import wrap_quarter
+from lfo.capture.trajectory import wrap_pi, wrap_quarter
 
 
 @dataclass(frozen=True)
@@ -108,10 +107,6 @@ COLUMNS: tuple[Column, ...] = _cols([
 ])
 
 NAMES: tuple[str, ...] = tuple(c.name for c in COLUMNS)
-
-
-def _wrap_pi(a: np.ndarray) -> np.ndarray:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 def compute(cur: np.ndarray, before: np.ndarray, has_prev: np.ndarray, mos: float, out: np.ndarray) -> None:
@@ -175,7 +170,7 @@ def compute(cur: np.ndarray, before: np.ndarray, has_prev: np.ndarray, mos: floa
         speeds.append(speed)
     put(dist - pdist)
     both = (dist > 0) & (pdist > 0)
-    put(np.where(both, _wrap_pi(bearing - pbearing), 0.0))
+    put(np.where(both, wrap_pi(bearing - pbearing), 0.0))
     put(wrap_quarter(ryaw - (pm[..., 2] - ps[..., 2])))
     vm, vs = speeds
     total = vm + vs + mos

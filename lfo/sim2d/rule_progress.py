@@ -25,14 +25,10 @@ import numpy as np
 
 from lfo.actions import parse_action
 from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import Demonstration
+from lfo.capture.trajectory import Demonstration, wrap_pi
 from lfo.sim2d import geometry
 
 CONTACT = 0.02  # block sizes: a gap this small counts as touching
-
-
-def _wrap_pi(a: np.ndarray) -> np.ndarray:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 @dataclass
@@ -144,7 +140,7 @@ class RuleProgress:
             min_gap = np.minimum(st.min_gap[:, None], np.minimum.accumulate(g, axis=1))
         bearing = np.arctan2(rel[..., 1], rel[..., 0])
         prev = np.concatenate([st.bearing[:, None], bearing[:, :-1]], axis=1)
-        sweep = st.sweep[:, None] + np.cumsum(_wrap_pi(bearing - prev), axis=1)
+        sweep = st.sweep[:, None] + np.cumsum(wrap_pi(bearing - prev), axis=1)
         d0, g0 = st.d0[:, None], st.g0[:, None]
         if a == "closer":
             p = (1 - d / np.maximum(d0, 1e-9)) / 0.4

@@ -77,19 +77,17 @@ def run_agents_stage(action: str, progress_model, cfg: dict | None, out_dir, see
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = list(cfg["agents"])
-    for n in names:  # fail on a bad name or parameter before any work
-        agent_registry.make(n, **cfg["agent_params"].get(n, {}))
     if cfg["default_agent"] not in names:
         names.insert(0, cfg["default_agent"])
+    # built before any work, so a bad name or parameter fails at once
+    built = {n: agent_registry.make(n, **cfg["agent_params"].get(n, {})) for n in names}
     speed = cfg["speed"] or getattr(progress_model, "speed", None) or \
         (measure_speed(demonstrations) if demonstrations else None)
     sim = Sim2D(Table(block_size=float(getattr(progress_model, "block_size", Table().block_size))), speed=speed)
     layouts = random_layouts(int(cfg["n_layouts"]), EVAL_SEED + seed, sim.table)
     kind, version = _model_kind(progress_model)
     results, curves, demos_by_agent = {}, {}, {}
-    for name in names:
-        params = dict(cfg["agent_params"].get(name, {}))
-        agent = agent_registry.make(name, **params)
+    for name, agent in built.items():
         entry: dict = {"name": agent.name}
         if agent.learns:
             agent.seed = seed
@@ -117,7 +115,7 @@ def run_agents_stage(action: str, progress_model, cfg: dict | None, out_dir, see
             "progress_vs_evaluator_spearman": _finite(spearman(final, grades)),
         })
         results[name] = entry
-        demos_by_agent[name] = (agent.name, demos, per_frame)
+        demos_by_agent[name] = (agent.name, demos, per_frame, grades)
         save_trajectories(out / "trajectories" / f"{name}.json", demos)
     report = {
         "format": "lfo.agents-report/1", "action": action, "seed": seed, "progress_model": kind,
@@ -195,7 +193,7 @@ def _plots(report: dict, curves: dict, demos_by_agent: dict, out: Path) -> list[
     plots.bars({label[k]: v["seconds_median"] for k, v in agents.items()}, out / "plots" / "times.png",
                "median seconds per demonstration", f"{action}: time per agent", log=True)
     name = report["default_agent"] if report["default_agent"] in demos_by_agent else next(iter(demos_by_agent))
-    shown, _, per_frame = demos_by_agent[name]
+    shown, _, per_frame, _ = demos_by_agent[name]
     plots.progress_along({f"layout {i}": p for i, p in enumerate(per_frame[:8])}, out / "plots" / "progress_along.png",
                          title=f"{action}: progress along {shown} demonstrations")
     written += ["plots/scores.png", "plots/times.png", "plots/progress_along.png"]
@@ -205,7 +203,7 @@ def _plots(report: dict, curves: dict, demos_by_agent: dict, out: Path) -> list[
 def _clips(action: str, demos_by_agent: dict, cfg: dict, version: str, out: Path) -> str:
     folder = out / "clips"
     clips = []
-    for key, (label, demos, per_frame) in demos_by_agent.items():
+    for key, (label, demos, per_frame, grades) in demos_by_agent.items():
         k = int(cfg["clips"]) if key == cfg["default_agent"] else int(cfg["clips_per_agent"])
         for i in range(min(k, len(demos))):
             d = demos[i]
@@ -214,7 +212,7 @@ def _clips(action: str, demos_by_agent: dict, cfg: dict, version: str, out: Path
             clips.append({
                 "id": cid, "file": f"{cid}.mp4", "action": action, "sentence": d.sentence, "layout": i,
                 "agent": label, "model_version": version, "view": "topdown", "frames": frames,
-                "progress": round(float(per_frame[i][-1]), 4), "evaluator": float(evaluate(d, action)),
+                "progress": round(float(per_frame[i][-1]), 4), "evaluator": float(grades[i]),
                 "trajectory": d.to_json(),
             })
     atomic.write_json(folder / "manifest.json", {"format": "lfo.clips/1", "clips": clips})
