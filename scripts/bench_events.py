@@ -14,14 +14,13 @@ import statistics
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 import yaml
 
 from lfo.capture.ecat_learning import read_sessions
 from lfo.features.events import feature_names, session_features
 from lfo.models.events import EventHParams, EventModel, make_windows
-from lfo.stages.events import session_folds
+from lfo.stages.events import fold_split, session_folds
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -47,8 +46,7 @@ def main(argv: list[str]) -> dict:
     w = make_windows(sessions, args.features, hp.context, hp.steps, feats, hp.session_steps)
 
     fold = session_folds(sessions, int(task["folds"]), seed=0)
-    test = np.array([fold[s] == 0 for s in w.session])
-    tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
+    tr, te = fold_split(w, fold, 0)
     curve: list[tuple[float, float]] = []
     t0 = time.perf_counter()
     eval_time = [0.0]

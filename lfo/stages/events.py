@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo.capture.ecat_learning import SLOTS, LearningSession, read_sessions
+from lfo.evaluate.agreement import confusion_matrix
 from lfo.features.encode import FEATURE_SETS, check_set
 from lfo.features.events import feature_names, session_features
 from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
@@ -66,12 +67,16 @@ def _training_loss(decoder: str) -> str:
     return "independent" if decoder == "independent" else "crf"
 
 
+def fold_split(windows: WindowSet, fold: dict[str, int], k: int) -> tuple[WindowSet, WindowSet]:
+    """(training, test) windows: the test windows are those of the sessions in fold ``k``."""
+    test = np.array([fold[s] == k for s in windows.session], dtype=bool)
+    return windows.subset(np.nonzero(~test)[0]), windows.subset(np.nonzero(test)[0])
+
+
 def _fold_job(job: tuple) -> list[tuple[str, dict, np.ndarray, np.ndarray]]:
     """Train on every fold but ``k`` and score fold ``k``: one (key, scores, true, pred) per decoder."""
     fs, decoders, hp, fold, k, split_seed, train_seed = job
-    w = _JOB_WINDOWS[fs]
-    test = np.array([fold[s] == k for s in w.session])
-    tr, te = w.subset(np.nonzero(~test)[0]), w.subset(np.nonzero(test)[0])
+    tr, te = fold_split(_JOB_WINDOWS[fs], fold, k)
     trained: dict[str, EventModel] = {}
     out = []
     for dec in decoders:
@@ -159,10 +164,7 @@ def _confusion_plots(out_dir: Path, true: np.ndarray, pred: np.ndarray) -> list[
     files = []
     for i, slot in enumerate(SLOTS):
         labels = sorted(set(true[:, i]) | set(pred[:, i]))
-        lut = {v: j for j, v in enumerate(labels)}
-        cm = np.zeros((len(labels), len(labels)), int)
-        for t, p in zip(true[:, i], pred[:, i]):
-            cm[lut[t], lut[p]] += 1
+        cm = confusion_matrix(true[:, i], pred[:, i], labels)
         fig, ax = plt.subplots(figsize=(1.2 + 0.8 * len(labels), 1.0 + 0.8 * len(labels)))
         ax.imshow(cm / np.maximum(cm.sum(1, keepdims=True), 1), cmap="Blues", vmin=0, vmax=1)
         for (r, c), v in np.ndenumerate(cm):
@@ -228,8 +230,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
         for k in range(int(cfg["folds"])):
             jobs += [(fs, list(cfg["decoders"]), hp, fold, k, seed + ss, seed + 1000 * ss + k)
                      for fs in cfg["feature_sets"]]
-            test = np.array([fold[s] == k for s in first.session])
-            tr, te = first.subset(np.nonzero(~test)[0]), first.subset(np.nonzero(test)[0])
+            tr, te = fold_split(first, fold, k)
             base_runs.append({"split_seed": seed + ss, "fold": k, **scores(_majority(tr, te), te.labels)})
     workers = int(cfg["workers"]) or min(2, os.cpu_count() or 1)
     bar = None
