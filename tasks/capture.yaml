@@ -6,4 +6,5 @@ plot: null         # folder for one top-down PNG per demonstration (null = no pl
 markers: null      # glyph prototypes; null = the nearest markers.json beside/above the sessions
 smooth: 3          # moving-average window in frames (0 = no smoothing)
 max_speed: 2.0     # m/s; faster single-frame jumps are rejected as flicker
+reroute: true      # refill gaps during which a block went round the other one, hidden behind it
 quiet: false       # no progress bar

@@ -23,14 +23,14 @@ from lfo.utils.errors import InputError
 def summary(result: CaptureResult) -> str:
     """The printed table: one row per session, then the totals."""
     head = ["session", "demos", *ACTIONS, "frames", "faces dropped", "faces rejected", "frames filled",
-            "flicker", "salience disagree", "skipped"]
+            "flicker", "gaps rerouted", "salience disagree", "skipped"]
     rows = []
     per = {r.session: Counter() for r in result.reports}
     for d in result.demos:
         per[d.source["session"]][d.action] += 1
     for r in result.reports:
         rows.append([r.session, r.demonstrations, *(per[r.session][a] for a in ACTIONS), r.frames, r.faces_dropped,
-                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.salience_disagreements, r.skipped])
+                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.salience_disagreements, r.skipped])
     total = Counter(d.action for d in result.demos)
     rows.append([f"total ({len(result.reports)} sessions)", len(result.demos), *(total[a] for a in ACTIONS),
                  *(sum(row[i] for row in rows) for i in range(2 + len(ACTIONS), len(head)))])
@@ -61,7 +61,7 @@ def main(cfg: DictConfig) -> int:
                 pbar.update()
 
         result = load_captures(path, margin=margin, markers=cfg.markers, smooth=smooth, max_speed=max_speed,
-                               progress=progress)
+                               progress=progress, reroute=bool(cfg.get("reroute", True)))
     for r in result.reports:
         for note in r.notes:
             if "skipped" in note or "never seen" in note:

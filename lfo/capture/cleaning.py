@@ -8,6 +8,9 @@
   x 4, unwrapped, interpolated, divided back). A gap longer than ``max_gap`` (1 s) is filled as
   "rest where last seen, then slide at a typical speed to where it reappears". Before the first /
   after the last seen frame the nearest seen pose is held.
+- **Round the other block** (:func:`clean_blocks`, ``reroute``): a gap during which the block
+  went round the other block while hidden behind it is refilled along an arc, the long way
+  (:mod:`lfo.capture.occlusion`).
 - **Smooth** (``smooth`` = window in frames, 0 = off): a centred moving average, yaw averaged
   on the circle, edges handled by shrinking the window.
 """
@@ -20,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfo.capture.constants import FPS
+from lfo.capture.occlusion import reroute_gaps
 from lfo.capture.trajectory import wrap_quarter
 
 
@@ -32,6 +36,7 @@ class CleaningParams:
     smooth: int = 3  #: moving-average window (frames); 0 or 1 = no smoothing
     max_gap: int = 30  #: longest gap (frames) filled by a straight ramp; longer: rest, then slide
     gap_speed: float = 0.5  #: m/s of that slide: the performers' median sliding speed (real sessions)
+    reroute: bool = True  #: refill gaps that went round the other block (:mod:`lfo.capture.occlusion`)
     fps: float = FPS
 
 
@@ -42,6 +47,7 @@ class CleanResult:
     poses: np.ndarray  # (L, 3), finite wherever the block was seen at least once
     filled: int  # frames that had no pose and were interpolated or held
     flicker: int  # frames rejected as flicker (then filled)
+    rerouted: int = 0  # gaps refilled round the other block
 
 
 def reject_flicker(poses: np.ndarray, params: CleaningParams = CleaningParams()) -> tuple[np.ndarray, int]:
@@ -131,3 +137,28 @@ def clean_poses(poses: np.ndarray, params: CleaningParams = CleaningParams()) ->
     if np.isfinite(filled[:, 0]).all():
         filled = smooth_poses(filled, params.smooth)
     return CleanResult(filled, n_filled, flicker)
+
+
+def clean_blocks(raw: dict[str, np.ndarray], params: CleaningParams = CleaningParams()) -> dict[str, CleanResult]:
+    """:func:`clean_poses` for every block of a session, with gaps rerouted round the other blocks.
+
+    Why per session: whether a gap went round another block depends on where that block was
+    (:func:`lfo.capture.occlusion.reroute_gaps`); the other blocks' filled, unsmoothed poses are used.
+    """
+    stages = {}
+    for name, poses in raw.items():
+        unflickered, flicker = reject_flicker(poses, params)
+        filled, n_filled = fill_gaps(unflickered, params.max_gap, params.gap_speed, params.fps)
+        stages[name] = (np.isfinite(unflickered[:, 0]), filled, n_filled, flicker)
+    out = {}
+    for name, (seen, filled, n_filled, flicker) in stages.items():
+        rerouted = 0
+        if params.reroute and np.isfinite(filled[:, 0]).all():
+            for other, (_, other_filled, _, _) in stages.items():
+                if other != name:
+                    filled, n = reroute_gaps(filled, seen, other_filled, params.fps, params.max_speed)
+                    rerouted += n
+        if np.isfinite(filled[:, 0]).all():
+            filled = smooth_poses(filled, params.smooth)
+        out[name] = CleanResult(filled, n_filled, flicker, rerouted)
+    return out

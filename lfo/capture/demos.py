@@ -26,7 +26,7 @@ from typing import Callable
 import numpy as np
 
 from lfo.actions import parse_sentence, sentence_for
-from lfo.capture.cleaning import CleaningParams, clean_poses
+from lfo.capture.cleaning import CleaningParams, clean_blocks
 from lfo.capture.constants import BLOCK_SIZE, FPS
 from lfo.capture.ecat import EcatSession, find_sessions, read_session
 from lfo.capture.projection import ProjectionParams, load_markers, project_block
@@ -48,6 +48,7 @@ class SessionReport:
     faces_rejected: int = 0  # read but failed verification or were outliers (projection)
     frames_filled: int = 0
     flicker_rejected: int = 0
+    gaps_rerouted: int = 0  # gaps refilled round the other block (lfo.capture.occlusion)
     salience_disagreements: int = 0
     skipped: int = 0  # annotations skipped (warnings)
     notes: list[str] = field(default_factory=list)
@@ -150,11 +151,11 @@ def process_session(path: Path, margin: int = 15, prototypes: dict[str, list[np.
                             f"{len(session.annotations)} annotation(s) skipped")
         return [], report, None
     cleaned = {}
-    for name in names:
-        res = clean_poses(raw[name], cleaning)
+    for name, res in clean_blocks({n: raw[n] for n in names}, cleaning).items():
         cleaned[name] = res.poses
         report.frames_filled += res.filled
         report.flicker_rejected += res.flicker
+        report.gaps_rerouted += res.rerouted
     poses = np.stack([cleaned[n] for n in names], axis=1)  # (L, B, 3)
     placed = _place_table(frame, poses, session)
     poses = poses.copy()
@@ -217,7 +218,7 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
 
 def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.PathLike | None = None,
                   smooth: int = CleaningParams.smooth, max_speed: float = CleaningParams.max_speed,
-                  progress: Callable | None = None, **opts) -> CaptureResult:
+                  progress: Callable | None = None, reroute: bool = CleaningParams.reroute, **opts) -> CaptureResult:
     """Every session under ``path`` -> demonstrations in the table frame.
 
     Args:
@@ -228,6 +229,8 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
         smooth: moving-average window in frames (0 = none).
         max_speed: m/s above which a single-frame jump is flicker.
         progress: optional wrapper for the session iterator (e.g. ``tqdm``).
+        reroute: refill gaps during which a block went round the other one hidden behind it
+            (:mod:`lfo.capture.occlusion`).
         **opts: ``ProjectionParams`` fields (``max_code_errors``, ``outlier_distance``, ...).
 
     Returns:
@@ -246,7 +249,7 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
         projection = ProjectionParams(**opts)
     except TypeError as exc:
         raise InputError(f"unknown capture option: {exc}") from None
-    cleaning = CleaningParams(max_speed=float(max_speed), smooth=int(smooth))
+    cleaning = CleaningParams(max_speed=float(max_speed), smooth=int(smooth), reroute=bool(reroute))
     result = CaptureResult([], [])
     for p in (progress(sessions) if progress else sessions):
         demos, report, cap = process_session(p, margin, prototypes, projection, cleaning)

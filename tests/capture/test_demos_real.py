@@ -78,3 +78,20 @@ def test_reports_count_what_was_done(captures):
     for r in captures.reports:
         assert r.faces_dropped > 0 and r.frames_filled > 0 and r.demonstrations > 0
         assert r.frames == sum(len(d.frames) for d in captures.demos if d.source["session"] == r.session)
+
+
+def test_circles_hidden_behind_the_object_block_are_refilled_the_long_way(captures, shared_data):
+    """The mover of "around" vanishes behind the other cube; joined the short way, 5 of 19
+    circles became arcs of 39-125 degrees. Rerouted, every one sweeps at least 180 degrees, and
+    no other session is touched."""
+    from lfo.evaluate.rules import measure
+
+    def sweeps(result):
+        return [abs(measure(span_frames(d), d.moving, d.block_size)["sweep_deg"])
+                for d in result.demos if d.action == "around"]
+
+    rerouted = {r.session: r.gaps_rerouted for r in captures.reports}
+    assert rerouted.pop("SlideAround/Session1") >= 3 and not any(rerouted.values())
+    assert min(sweeps(captures)) >= 180
+    plain = load_captures(shared_data / "ecat" / "SlideAround", reroute=False)
+    assert sum(s < 130 for s in sweeps(plain)) == 5
