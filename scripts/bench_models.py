@@ -81,10 +81,11 @@ def main(argv: list[str]) -> dict:
         t0 = time.perf_counter()
         h = state.h.expand(-1, 1000, -1).contiguous()
         c = state.c.expand(-1, 1000, -1).contiguous()
-        model._run(feats, (h, c), last_only=True)
+        rest = tuple(s.expand(1000).contiguous() for s in state.recurrent[2:])  # the swept bearing, if the net sums it
+        model._run(feats, (h, c, *rest), last_only=True)
         lstm_times.append(time.perf_counter() - t0)
     out["inference_1000x20"] = {
         "median_ms": round(1000 * statistics.median(times), 2), "lstm_only_median_ms": round(1000 * statistics.median(lstm_times), 2),
-        "min_ms": round(1000 * min(times), 2), "hidden": model.hyper["hidden"], "features": model.encoder.dim, "target_ms": 50,
+        "min_ms": round(1000 * min(times), 2), "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "features": model.encoder.dim, "target_ms": 50,
     }
     return out

@@ -3,10 +3,12 @@
 For each split seed: train the progress model of each action on the training part of
 ``--data`` (split by demonstration, as ``python -m lfo.train stage=models`` does), let each agent
 perform ``--layouts`` random layouts from ``--layout-seed`` (none seen in training), and print
-one JSON line per (split, action): held-out model figures, each agent's mean evaluator score
-and median seconds per demonstration, and the score with ``RuleProgress`` as the reward.
+one JSON line per (split, training seed, action): held-out model figures, each agent's mean
+evaluator score and median seconds per demonstration, and the score with ``RuleProgress`` as
+the reward. The training seed is the split seed plus each of ``--seed-offsets`` (0: the seed
+``python -m lfo.train`` uses), so the spread between trainings of the same split shows too.
 
-    python scripts/learned_agents.py --data ../shared/data/ecat --actions closer,past --splits 0,1,2
+    python scripts/learned_agents.py --data ../shared/data/ecat --actions closer,past --splits 0,1,2 --seed-offsets 0,50
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ def main() -> None:
     ap.add_argument("--data", default=str(ROOT.parent / "shared" / "data" / "ecat"))
     ap.add_argument("--actions", default="closer,away,next_to,past,around")
     ap.add_argument("--splits", default="0,1,2")
+    ap.add_argument("--seed-offsets", default="0", help="training seed = split seed + each offset")
     ap.add_argument("--agents", default="lookahead_continuous,greedy_continuous")
     ap.add_argument("--layouts", type=int, default=30)
     ap.add_argument("--layout-seed", type=int, default=11)
@@ -48,17 +51,18 @@ def main() -> None:
     demos = load_captures(args.data).demos
     agent_params = {name: dict(OmegaConf.load(ROOT / "tasks" / "agent" / f"{name}.yaml").params)
                     for name in {*args.agents.split(","), "lookahead_continuous"}}
-    for split in (int(s) for s in args.splits.split(",")):
+    runs = [(split, split + int(o)) for o in args.seed_offsets.split(",") for split in (int(s) for s in args.splits.split(","))]
+    for split, seed in runs:
         tr, te = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), split)
         train, test = [demos[i] for i in tr], [demos[i] for i in te]
         for action in args.actions.split(","):
             own, _ = clean_positives(train, action, min_grades(cfg))
-            model, _ = train_progress(own, action, args.features, hyper, train_cfg, data_cfg, split,
+            model, _ = train_progress(own, action, args.features, hyper, train_cfg, data_cfg, seed,
                                       float(cfg.get("val_fraction", 0.1)), None, progress_bar=False)
             m = progress_metrics(model, test)
             table = Table(block_size=model.block_size)
             layouts = random_layouts(args.layouts, args.layout_seed, table)
-            row = {"action": action, "split": split, "rho": round(m["spearman_median"], 3),
+            row = {"action": action, "split": split, "seed": seed, "rho": round(m["spearman_median"], 3),
                    "final_ge_0.8": round(m["final_ge_0.8_fraction"], 3), "auc_other": round(m["auc_other"], 3)}
             for name in args.agents.split(","):
                 done = perform_layouts(action, name, agent_params[name], layouts, table, model, args.layout_seed, 5.0, progress_bar=False)

@@ -25,6 +25,13 @@ Negatives, so that a trajectory that does not perform the action never reaches h
   (``reversed: auto``, the default; ``true``/``false`` force negatives / leave them out).
 - ``wrong_direction``: the mover's displacement mirrored about its start (it moves the opposite
   way); target 0.
+- ``departure`` and ``turned_back`` (for the actions listed in ``departures``, ``[past]`` in
+  the config), target 0: the demonstration from the mover's closest approach to the static
+  block on (a slide *away* from beside the block, not a pass), and the demonstration with
+  its path after the closest approach mirrored back to the side it came from
+  (:func:`turned_back`: as close as a pass, but it never gets past). Both are what search
+  agents found that "past" models scored 0.9; the captured slides away start touching the
+  block, so nothing else taught the model that.
 - ``stopped``: the demonstration cut inside the span (between 15% and ``stopped_max`` = 60%
   of it) and then held still to its original length plus a random extra; target = the ramp up
   to the cut, then the progress at the cut. Cuts later than 60% are left out on purpose: for
@@ -58,7 +65,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from lfo.actions import ACTIONS
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
 from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
@@ -88,7 +95,7 @@ class Sequence:
     poses: np.ndarray  # (T, 2, 3)
     moving: int
     target: np.ndarray  # (T,) float32 progress target in [0, 1]
-    kind: str  # own | other | reversed | wrong_direction | stopped | warp<f> | sparse | none-*
+    kind: str  # own | other | reversed | wrong_direction | departure | stopped | warp<f> | sparse | none-*
     demo: int  # index of the source demonstration in the list it was built from
     label: int = NONE  # class index in CLASSES (classifier)
     weight: float = 1.0
@@ -254,6 +261,23 @@ def scaled_demos(demos: list[Demonstration], k: int, lo: float, hi: float, rng: 
     return out
 
 
+def turned_back(poses: np.ndarray, moving: int, k: int) -> np.ndarray:
+    """``poses`` with the mover's path after frame ``k`` mirrored about the line from the static
+    block through the mover at ``k``: it comes as close as in a pass, then goes back to the side
+    it came from. Every frame keeps its distance to the static block and its speed."""
+    out = poses.copy()
+    centre = poses[k, 1 - moving, :2]
+    axis = poses[k, moving, :2] - centre
+    norm = float(np.hypot(*axis))
+    if norm < 1e-9:
+        return out
+    u = axis / norm
+    rel = poses[k:, moving, :2] - centre
+    out[k:, moving, :2] = centre + 2 * (rel @ u)[:, None] * u - rel
+    out[k:, moving, 2] = wrap_quarter(2 * math.atan2(u[1], u[0]) - poses[k:, moving, 2])
+    return out
+
+
 def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator, cfg: dict) -> list[Sequence]:
     """Positives, augmentations and negatives for the progress model of ``action`` (see module doc).
 
@@ -262,7 +286,8 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
     ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
     positives, :func:`end_weights`), ``scale`` (scaled copies per demonstration, 0) and
-    ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`).
+    ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`),
+    ``departures`` (actions whose demonstrations from the closest approach on are negatives, []).
     """
     out: list[Sequence] = []
     lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
@@ -312,6 +337,13 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             out.append(Sequence(poses[::-1].copy(), d.moving, tr, "reversed_positive", i, frame_weight=end_weights(tr, ew)))
         elif rev:
             out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "reversed", i))
+        if action in set(cfg.get("departures", [])) and s1 - s0 >= 4:
+            dist = np.linalg.norm(poses[s0 : s1 + 1, d.moving, :2] - poses[s0 : s1 + 1, 1 - d.moving, :2], axis=1)
+            k = s0 + int(np.argmin(dist))
+            if s1 - k >= 4:
+                dep = poses[k:].copy()
+                out.append(Sequence(dep, d.moving, np.zeros(len(dep), np.float32), "departure", i))
+                out.append(Sequence(turned_back(poses, d.moving, k), d.moving, np.zeros(n, np.float32), "turned_back", i))
         if cfg.get("wrong_direction", True):
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]

@@ -40,7 +40,9 @@ from lfo.utils.errors import InputError
 FORMAT = "lfo.progress/1"
 
 #: Hyper-parameters and their defaults (tasks/model/lstm.yaml documents each).
-HYPER = {"hidden": 64, "layers": 1, "sweep": False}
+HYPER = {"hidden": 64, "layers": 1, "sweep": False, "ensemble": 1}
+#: Seed step between ensemble members (their negatives, validation split and initial weights).
+MEMBER_SEED_STEP = 7919
 
 
 class ProgressNet(nn.Module):
@@ -75,9 +77,46 @@ class ProgressNet(nn.Module):
         return self.head(y).squeeze(-1), hc
 
 
-def build_net(enc: FeatureEncoder, hyper: dict) -> ProgressNet:
-    """The network ``hyper`` (merged with :data:`HYPER`, ``sweep`` resolved to a bool) describes for ``enc``'s columns."""
-    return ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
+class ProgressEnsemble(nn.Module):
+    """``k`` :class:`ProgressNet` members trained apart; the output is the logit of their mean progress.
+
+    Why: an agent searches for the trajectory its reward scores highest, and finds the places
+    where one network, trained on ~15 demonstrations, is wrong (a slide *away* from the block
+    that one "past" network scored 0.9). Members trained on different negatives and
+    validation splits are rarely wrong in the same place, so their mean is much harder to
+    exploit (past: 0.75 -> 0.93 on the worst split). The recurrent state is the members'
+    ``h`` / ``c`` side by side on the last axis (one :class:`ProgressState` as for one net);
+    the swept bearing is the same for every member and is carried once.
+    """
+
+    def __init__(self, members: list[ProgressNet]):
+        super().__init__()
+        self.members = nn.ModuleList(members)
+        self.sweep = members[0].sweep
+
+    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False):
+        k = len(self.members)
+        parts = None if hc is None else (hc[0].chunk(k, -1), hc[1].chunk(k, -1))
+        probs, hs, cs, rest = [], [], [], ()
+        for j, member in enumerate(self.members):
+            member_hc = None if hc is None else (parts[0][j], parts[1][j], *hc[2:])
+            logit, out = member(x, member_hc, last_only)
+            probs.append(torch.sigmoid(logit))
+            hs.append(out[0])
+            cs.append(out[1])
+            rest = tuple(out[2:])
+        p = torch.stack(probs).mean(0).clamp(1e-6, 1 - 1e-6)
+        return torch.logit(p), (torch.cat(hs, -1), torch.cat(cs, -1), *rest)
+
+
+def build_net(enc: FeatureEncoder, hyper: dict) -> nn.Module:
+    """The network ``hyper`` (merged with :data:`HYPER`, ``sweep`` resolved to a bool) describes for
+    ``enc``'s columns: one :class:`ProgressNet`, or a :class:`ProgressEnsemble` of ``ensemble``."""
+    def one() -> ProgressNet:
+        return ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
+
+    k = int(hyper.get("ensemble", 1))
+    return one() if k <= 1 else ProgressEnsemble([one() for _ in range(k)])
 
 
 def sweep_enabled(setting, action: str, feature_set: str = "qual") -> bool:
@@ -93,6 +132,20 @@ def sweep_enabled(setting, action: str, feature_set: str = "qual") -> bool:
     except TypeError:
         raise InputError(f"sweep: expected true/false or a list of actions, got {setting!r}") from None
     return listed and feature_set != "quant"
+
+
+def ensemble_size(setting, action: str) -> int:
+    """``ensemble`` in the hyper-parameters: a count, or ``{action: count, default: count}``."""
+    if isinstance(setting, (int, float)) and not isinstance(setting, bool):
+        k = int(setting)
+    elif isinstance(setting, dict) or hasattr(setting, "items"):
+        table = {("default" if a == "default" else parse_action(a)): v for a, v in dict(setting).items()}
+        k = int(table.get(action, table.get("default", 1)))
+    else:
+        raise InputError(f"ensemble: expected a count or {{action: count}}, got {setting!r}")
+    if k < 1:
+        raise InputError(f"ensemble: {k} members; expected >= 1")
+    return k
 
 
 def sweep_columns(names: list[str], enabled: bool) -> tuple[int, int] | None:
@@ -309,20 +362,38 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
         raise InputError(f"no demonstrations of {action!r} to train on (got actions {sorted({str(d.action) for d in demos})})")
     hyper = {**HYPER, **(hyper or {})}
     hyper["sweep"] = sweep_enabled(hyper["sweep"], action, feature_set)
-    rng = np.random.default_rng(seed)
-    tr_idx, va_idx = split_by_demo(demos, val_fraction, seed + 1)
-    tr_demos, va_demos = [demos[i] for i in tr_idx], [demos[i] for i in va_idx]
-    train = progress_sequences(tr_demos, action, rng, data_cfg or {})
-    train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
-    val = progress_sequences(va_demos, action, rng, data_cfg or {})
+    hyper["ensemble"] = ensemble_size(hyper["ensemble"], action)
     enc = FeatureEncoder(feature_set, params)
-    fit_and_featurize(enc, train, val)
-    torch.manual_seed(seed)
-    net = build_net(enc, hyper)
-    hist = fit(net, train, val, progress_loss, train_cfg, seed, log_dir, desc=f"progress-{action}", progress_bar=progress_bar)
+    members, hist = [], {}
+    for j in range(hyper["ensemble"]):
+        member_seed = seed + MEMBER_SEED_STEP * j
+        rng = np.random.default_rng(member_seed)
+        tr_idx, va_idx = split_by_demo(demos, val_fraction, member_seed + 1)
+        tr_demos, va_demos = [demos[i] for i in tr_idx], [demos[i] for i in va_idx]
+        train = progress_sequences(tr_demos, action, rng, data_cfg or {})
+        train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
+        val = progress_sequences(va_demos, action, rng, data_cfg or {})
+        if j == 0:  # one normalisation for every member: the first member's training sequences
+            fit_and_featurize(enc, train, val)
+        else:
+            featurize(train, enc)
+            featurize(val, enc)
+        torch.manual_seed(member_seed)
+        net = build_net(enc, {**hyper, "ensemble": 1})
+        hj = fit(net, train, val, progress_loss, train_cfg, member_seed, log_dir if j == 0 else None,
+                 desc=f"progress-{action}" if j == 0 else f"progress-{action}-{j}", progress_bar=progress_bar)
+        members.append(net)
+        if j == 0:
+            hist = hj
+            hist["sequences"] = {k: sum(s.kind == k for s in train) for k in sorted({s.kind for s in train})}
+            hist["members"] = []
+            info = {"seed": seed, "train_demos": len(tr_demos), "val_demos": len(va_demos)}
+        hist["members"].append({"seed": member_seed, "epochs": hj["epochs"], "best_loss": hj["best_loss"],
+                                "seconds": hj["seconds"]})
+    net = members[0] if len(members) == 1 else ProgressEnsemble(members)
     speeds = [mean_speed(d) for d in demos if d.action == action]
     speed = float(np.median([s for s in speeds if s > 0])) if any(s > 0 for s in speeds) else DEFAULT_SPEED
-    hist["sequences"] = {k: sum(s.kind == k for s in train) for k in sorted({s.kind for s in train})}
-    info = {"seed": seed, "train_demos": len(tr_demos), "val_demos": len(va_demos), "epochs": hist["epochs"],
-            "best_loss": hist["best_loss"], "monitor": hist["monitor"]}
+    info.update({"epochs": hist["epochs"], "best_loss": hist["best_loss"], "monitor": hist["monitor"]})
+    if len(members) > 1:
+        info["members"] = hist["members"]
     return ProgressModel(net, enc, action, "v1", speed, FPS, hyper, info), hist

@@ -40,7 +40,7 @@ TARGETS = {"spearman_median": 0.9, "final_ge_0.8_fraction": 0.9, "auc_other": 0.
 _TRAIN_KEYS = ("lr", "weight_decay", "batch_size", "max_epochs", "patience", "min_delta", "monitor", "max_seconds",
                "grad_clip", "batches_per_epoch", "lr_drops", "lr_factor")
 _DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", "wrong_direction", "other", "other_weight", "other_floor", "none",
-              "end_weight", "scale", "scale_range", "scale_actions")
+              "end_weight", "scale", "scale_range", "scale_actions", "departures")
 #: ``classifier_<key>`` in the config -> the classifier's hyper-parameter ``<key>``.
 _CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 
@@ -57,9 +57,9 @@ def min_grades(cfg: dict) -> dict:
 def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
     """(hyper, train_cfg, data_cfg) from the flat ``tasks/model/lstm.yaml`` mapping."""
     cfg = dict(cfg_model or {})
-    hyper = {k: cfg[k] for k in ("hidden", "layers", "sweep") if k in cfg}
+    hyper = {k: cfg[k] for k in ("hidden", "layers", "sweep", "ensemble") if k in cfg}
     train_cfg = {k: cfg[k] for k in _TRAIN_KEYS if k in cfg}
-    data_cfg = {k: (list(cfg[k]) if k in ("warps", "scale_range", "scale_actions") else cfg[k]) for k in _DATA_KEYS if k in cfg}
+    data_cfg = {k: (list(cfg[k]) if k in ("warps", "scale_range", "scale_actions", "departures") else cfg[k]) for k in _DATA_KEYS if k in cfg}
     return hyper, train_cfg, data_cfg
 
 
@@ -172,7 +172,7 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     matrix = [[float(models[c].final_progress([d for d in test if d.action == r]).mean()) for c in models] for r in rows]
     metrics["progress_matrix"] = {"rows": rows, "columns": list(models), "mean_final_progress": matrix}
     t0 = time.perf_counter()
-    progress_only = ("sweep",)
+    progress_only = ("sweep", "ensemble")  # the classifier has its own classifier_ensemble
     clf_hyper = {**{k: v for k, v in hyper.items() if k not in progress_only},
                  "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32))),
                  **{k: cfg[f"classifier_{k}"] for k in _CLASSIFIER_KEYS if f"classifier_{k}" in cfg}}

@@ -1,6 +1,7 @@
 # @package model
 # Progress model + action classifier (lfo.models); override as model.<key>=value.
 hidden: 64              # progress LSTM units; small keeps the agents' batched scoring fast
+ensemble: 3             # progress networks per action, trained apart (own negatives, validation split, seed), progress averaged; or {action: n, default: n}
 classifier_hidden: 32   # classifier LSTM units (more overfits the ~80 training demonstrations)
 classifier_pool: max    # the classifier head also sees the running max of its LSTM outputs (causal): none | max
 classifier_label_smoothing: 0.1  # cross-entropy label smoothing of the classifier
@@ -33,6 +34,7 @@ stopped: 2              # "stopped half-way" copies per own-action demonstration
 stopped_max: 0.6        # latest cut, as a fraction of the span (later cuts look like complete performances)
 reversed: auto          # time-reversed copies: auto = negatives, positives for past/around; true/false
 wrong_direction: true   # mover's displacement mirrored (moves the opposite way) as negatives
+departures: [past]      # these actions' demos from the closest approach on, and turned back there, as negatives
 other: true             # the other actions' demonstrations as negatives (target 0)
 other_weight: 1.0       # loss weight of those negatives
 other_floor: 0.1        # their per-frame weight before their own span (rises to 1 at its end)

@@ -46,6 +46,16 @@ def tiny_sweep_progress(demos):
 
 
 @pytest.fixture(scope="session")
+def tiny_ensemble_progress(demos):
+    """A tiny progress model of 3 members (``ensemble``), with the sweep input."""
+    from lfo.models.progress import train_progress
+
+    model, _ = train_progress(demos, "around", "qual", {**TINY, "sweep": True, "ensemble": 3}, TINY_TRAIN,
+                              {"warps": [], "stopped": 1}, seed=0, progress_bar=False)
+    return model
+
+
+@pytest.fixture(scope="session")
 def tiny_classifier(demos):
     from lfo.models.classifier import train_classifier
 

@@ -59,6 +59,36 @@ def test_reversal_of_around_is_a_positive_by_default_and_of_closer_a_negative():
     assert [s.target.max() for s in forced if s.kind == "reversed"] == [0]
 
 
+def test_departures_of_past_start_at_the_closest_approach_and_are_negatives():
+    demos = [d for d in make_demos(2, seed=2) if d.action == "past"]
+    plain = progress_sequences(demos, "past", np.random.default_rng(0), {})
+    assert not any(s.kind == "departure" for s in plain)
+    seqs = progress_sequences(demos, "past", np.random.default_rng(0), {"departures": ["past"]})
+    dep = [s for s in seqs if s.kind == "departure"]
+    back = [s for s in seqs if s.kind == "turned_back"]
+    assert len(dep) == len(back) == len(demos)
+    for s in dep:
+        d = demos[s.demo]
+        s0, s1 = span_frames(d)
+        poses = d.poses()
+        dist = np.linalg.norm(poses[:, d.moving, :2] - poses[:, 1 - d.moving, :2], axis=1)
+        k = s0 + int(np.argmin(dist[s0 : s1 + 1]))
+        assert np.array_equal(s.poses, poses[k:]) and s.target.max() == 0
+        assert dist[k] < dist[s0] and dist[k] < dist[s1]  # mid-pass: nearer than at either end
+    for s in back:  # as near as the pass at every frame, but it ends on the side it came from
+        d = demos[s.demo]
+        poses = d.poses()
+        k = int(np.argmax(np.any(s.poses != poses, axis=(1, 2))))  # first mirrored frame (after the closest approach)
+        rel = lambda p: p[:, d.moving, :2] - poses[k, 1 - d.moving, :2]  # about the static block where it was then
+        assert np.allclose(np.linalg.norm(rel(s.poses), axis=1), np.linalg.norm(rel(poses), axis=1))
+        assert s.target.max() == 0 and len(s.poses) == len(poses)
+        start, end, end_pass = rel(poses)[0], rel(s.poses)[-1], rel(poses)[-1]
+        assert np.dot(end, start) > np.dot(end_pass, start)  # turned back towards its start side
+    # Only the listed actions get them.
+    closer = progress_sequences(make_demos(1, seed=2), "closer", np.random.default_rng(0), {"departures": ["past"]})
+    assert not any(s.kind == "departure" for s in closer)
+
+
 def test_scaled_copies_keep_the_relation_and_keep_the_blocks_apart():
     rng = np.random.default_rng(0)
     demos = make_demos(2, seed=4)

@@ -27,7 +27,7 @@ def test_score_poses_batched_equals_one_by_one(tiny_progress, demos):
     assert np.allclose(both[1], tiny_progress.score_poses(batch[1], 0), atol=1e-5)
 
 
-@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress"])
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
 def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
     tiny_progress = request.getfixturevalue(which)
     d = make_demo("around", np.random.default_rng(11), moving=1)
@@ -57,7 +57,7 @@ def test_dense_and_sparse_steps_score_alike(tiny_progress):
     assert np.allclose(tiny_progress.progress([performed])[0], tiny_progress.progress([captured])[0])
 
 
-@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress"])
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
 def test_save_load_round_trip_gives_the_same_scores(which, demos, tmp_path, request):
     tiny_progress = request.getfixturevalue(which)
     tiny_progress.save(tmp_path / "m")
@@ -152,3 +152,29 @@ def test_the_sweep_input_is_the_net_number_of_sectors_gone_round():
         from lfo.models.progress import sweep_columns
 
         sweep_columns(["a", "b"], True)
+
+
+def test_an_ensemble_scores_the_mean_progress_of_members_trained_apart(tiny_ensemble_progress, demos):
+    from lfo.models.progress import ProgressEnsemble, ProgressNet
+
+    net = tiny_ensemble_progress.net
+    assert isinstance(net, ProgressEnsemble) and len(net.members) == 3
+    assert all(isinstance(m, ProgressNet) for m in net.members)
+    members = tiny_ensemble_progress.info["members"]
+    assert len({m["seed"] for m in members}) == 3  # own negatives, validation split and initial weights
+    w = [m.lstm.weight_hh_l0.detach() for m in net.members]
+    assert not torch.allclose(w[0], w[1]) and not torch.allclose(w[1], w[2])
+    poses = demos[0].frames
+    x = torch.from_numpy(tiny_ensemble_progress.encoder.encode(poses[None], demos[0].moving).astype(np.float32))
+    with torch.inference_mode():
+        each = torch.stack([torch.sigmoid(m(x)[0]) for m in net.members]).mean(0).numpy()[0]
+    assert np.allclose(tiny_ensemble_progress.score_poses(poses, demos[0].moving), each, atol=1e-5)
+    # The recurrent state holds every member's h and c side by side.
+    state = tiny_ensemble_progress.begin(poses[:10], demos[0].moving)
+    assert state.h.shape[-1] == 3 * net.members[0].lstm.hidden_size and state.sweep is not None
+
+
+def test_one_member_is_a_plain_network(tiny_progress):
+    from lfo.models.progress import ProgressNet
+
+    assert type(tiny_progress.net) is ProgressNet and "members" not in tiny_progress.info
