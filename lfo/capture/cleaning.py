@@ -132,11 +132,7 @@ def smooth_poses(poses: np.ndarray, window: int) -> np.ndarray:
 
 def clean_poses(poses: np.ndarray, params: CleaningParams = CleaningParams()) -> CleanResult:
     """Flicker rejection, gap filling and smoothing of one block's per-frame poses (L, 3)."""
-    unflickered, flicker = reject_flicker(poses, params)
-    filled, n_filled = fill_gaps(unflickered, params.max_gap, params.gap_speed, params.fps)
-    if np.isfinite(filled[:, 0]).all():
-        filled = smooth_poses(filled, params.smooth)
-    return CleanResult(filled, n_filled, flicker)
+    return clean_blocks({"block": poses}, params)["block"]
 
 
 def clean_blocks(raw: dict[str, np.ndarray], params: CleaningParams = CleaningParams()) -> dict[str, CleanResult]:

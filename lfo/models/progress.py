@@ -6,6 +6,9 @@ Design (why):
   rate, with a sigmoid output per frame. Causal, so the value at frame i depends only on frames
   0..i, and an agent can score a continuation from the LSTM state at the end of the prefix
   (:meth:`ProgressModel.begin` / :meth:`ProgressModel.extend`) instead of re-running the prefix.
+- ``ensemble`` networks (3 in the config) trained apart, progress averaged
+  (:class:`ProgressEnsemble`): one network trained on ~15 demonstrations is easy for a search
+  agent to exploit, and which mistakes it has changes from seed to seed.
 - Progress is **not** monotone-ised: undoing an action (sliding back) must lower the value,
   otherwise a reward of "progress gain" could never punish it. The final progress of a
   trajectory is the value at its last frame.
@@ -84,7 +87,8 @@ class ProgressEnsemble(nn.Module):
     where one network, trained on ~15 demonstrations, is wrong (a slide *away* from the block
     that one "past" network scored 0.9). Members trained on different negatives and
     validation splits are rarely wrong in the same place, so their mean is much harder to
-    exploit (past: 0.75 -> 0.93 on the worst split). The recurrent state is the members'
+    exploit (look-ahead "around" 0.87 +- 0.04 -> 0.93 +- 0.02 over 3 splits x 2 trainings,
+    docs/agents.md). The recurrent state is the members'
     ``h`` / ``c`` side by side on the last axis (one :class:`ProgressState` as for one net);
     the swept bearing is the same for every member and is carried once.
     """

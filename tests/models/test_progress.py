@@ -178,3 +178,15 @@ def test_one_member_is_a_plain_network(tiny_progress):
     from lfo.models.progress import ProgressNet
 
     assert type(tiny_progress.net) is ProgressNet and "members" not in tiny_progress.info
+
+
+def test_ensemble_size_is_a_count_or_a_table_by_action():
+    from lfo.models.progress import ensemble_size
+
+    assert ensemble_size(3, "past") == 3
+    assert ensemble_size({"past": 5, "default": 2}, "past") == 5
+    assert ensemble_size({"past": 5, "default": 2}, "closer") == 2
+    assert ensemble_size({"toward": 4}, "closer") == 4 and ensemble_size({"toward": 4}, "away") == 1
+    for bad in (0, "three", {"past": 0}):
+        with pytest.raises(InputError, match="ensemble"):
+            ensemble_size(bad, "past")

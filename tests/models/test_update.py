@@ -11,21 +11,25 @@ from lfo.models.update import update
 from lfo.utils.errors import InputError
 
 
-def test_update_writes_v2_then_v3_and_leaves_the_old_model_untouched(tiny_progress, tmp_path):
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
+def test_update_writes_v2_then_v3_and_leaves_the_old_model_untouched(which, tmp_path, request):
+    tiny_progress = request.getfixturevalue(which)
     v1 = tiny_progress.save(tmp_path / "progress")
     before = {p.name: p.read_bytes() for p in v1.iterdir() if p.is_file()}
     rng = np.random.default_rng(7)
     pos = [make_demo("around", rng) for _ in range(2)]
     neg = [make_demo("closer", rng), make_demo("past", rng)]
-    old_pos = ProgressModel.load(v1).final_progress(pos)
+    old_pos, old_neg = ProgressModel.load(v1).final_progress(pos), ProgressModel.load(v1).final_progress(neg)
     v2 = update(v1, pos, neg, tmp_path / "progress", epochs=4, lr=3e-3)
     assert v2 == tmp_path / "progress" / "v2"
     assert {p.name: p.read_bytes() for p in v1.iterdir() if p.is_file()} == before
     new = ProgressModel.load(v2)
     cfg = json.loads((v2 / "model.json").read_text())
     assert new.version == "v2" and cfg["info"]["parent"] == "v1" and cfg["info"]["positives"] == 2
-    # Fine-tuning on positives moves their final progress up on average.
-    assert new.final_progress(pos).mean() > old_pos.mean()
+    # Fine-tuning on the ratings separates the positives from the negatives more than before.
+    gap_before = old_pos.mean() - old_neg.mean()
+    gap_after = new.final_progress(pos).mean() - new.final_progress(neg).mean()
+    assert gap_after > gap_before + 0.03
     v3 = update(v2, pos, [], tmp_path / "progress", epochs=1)
     assert v3.name == "v3" and ProgressModel.load(v3).version == "v3" and (v2 / "model.pt").is_file()
 
