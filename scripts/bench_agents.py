@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+REPO = Path(__file__).resolve().parents[1]
+
 
 def _model(action: str, artifacts: Path | None):
     from lfo.evaluate.rules import RuleProgress
@@ -61,13 +63,21 @@ def main(argv: list[str]) -> dict:
                 speed=getattr(model, "speed", None))
     layouts = random_layouts(args.n, 4242, sim.table)
     out = {"action": args.action, "progress_model": which, "layouts": args.n, "speed_m_s": sim.speed}
+    from omegaconf import OmegaConf
+
+    from lfo.evaluate.rules import evaluate
+
     for name, target in (("greedy_continuous", 0.2), ("lookahead_continuous", 1.0)):
-        agent = agents.make(name)
+        # The settings python -m lfo.train and lfo.perform use (tasks/agent/<name>.yaml).
+        params = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "agent" / f"{name}.yaml"))["params"]
+        agent = agents.make(name, **params)
         rng = np.random.default_rng(0)
         agent.perform(layouts[0], model, sim, rng)  # warm-up
-        secs = [agent.perform(lay, model, sim, rng).seconds for lay in layouts]
+        done = [agent.perform(lay, model, sim, rng) for lay in layouts]
+        secs = [d.seconds for d in done]
         out[name] = {"median_s": round(float(np.median(secs)), 4), "p90_s": round(float(np.quantile(secs, 0.9)), 4),
-                     "target_s": target, "meets_target": bool(np.median(secs) <= target)}
+                     "target_s": target, "meets_target": bool(np.median(secs) <= target), "params": params,
+                     "evaluator_mean": round(float(np.mean([evaluate(d, args.action) for d in done])), 3)}
     out["original_s"] = {"greedy": "6-12", "lookahead": "20-120"}
     rate = bench_checks()
     out["sim2d_checks_per_s"] = {"median": round(rate), "target": 50_000, "meets_target": bool(rate >= 50_000)}
