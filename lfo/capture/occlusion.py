@@ -5,8 +5,8 @@ other one disappears behind it for a second or two (in the captured "around" ses
 is seen in 4-62 % of each span's frames, gaps of up to 61 frames). :func:`lfo.capture.cleaning.fill_gaps`
 joins the last and the next sighting the short way; for a block that was turning round the
 other one *the other way* before it vanished and after it reappeared, the short way is wrong
-and a 320 degree circle became a 40 degree arc (7 of 19 "around" demonstrations lost most of
-their sweep that way).
+and a 320 degree circle became a 40 degree arc (5 of 19 "around" demonstrations swept under
+130 degrees that way).
 
 :func:`reroute_gaps` refills such gaps along an arc round the other block: bearing (seen from
 the other block) and distance interpolated from the last to the next sighting, the long way
@@ -14,8 +14,9 @@ round, at a constant rate over the whole gap (a block hidden while circling keep
 A gap is rerouted only when the block's own motion just before and just after the gap turns
 round the other block in the same sense, the opposite sense to the short way, each at
 ``min_rate`` or more, and the long way can be slid in the gap's time at a hand's speed
-(``max_speed``; this keeps sensor noise over a 2-frame gap from becoming a circle). The block's own velocity is used, not the relative one, so a still block
-is never moved round a moving one. Gaps whose short way is already consistent are left as
+(``max_speed``; this keeps sensor noise over a 2-frame gap from becoming a circle). The
+block's own velocity is used, not the relative one, so a still block is never moved round a
+moving one. Gaps whose short way is already consistent are left as
 :func:`~lfo.capture.cleaning.fill_gaps` filled them.
 """
 

@@ -95,7 +95,7 @@ class Sequence:
     poses: np.ndarray  # (T, 2, 3)
     moving: int
     target: np.ndarray  # (T,) float32 progress target in [0, 1]
-    kind: str  # own | other | reversed | wrong_direction | departure | stopped | warp<f> | sparse | none-*
+    kind: str  # own | other | reversed | wrong_direction | departure | turned_back | stopped | warp<f> | sparse | none-*
     demo: int  # index of the source demonstration in the list it was built from
     label: int = NONE  # class index in CLASSES (classifier)
     weight: float = 1.0
