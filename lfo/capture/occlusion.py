@@ -29,7 +29,11 @@ import numpy as np
 from lfo.capture.constants import FPS
 from lfo.capture.trajectory import wrap_pi
 
-#: Seen frames on each side of a gap that measure how the block was turning.
+#: Frames on each side of a gap (of the filled track) that measure how the block was turning.
+#: Filled frames count: the real "around" mover is seen in short runs (median 5 frames, a
+#: quarter of them single frames), and windows of sightings alone missed 3 of the 5 gaps. Known limit: when two hidden stretches are fewer than this many frames
+#: apart, the first one's short-way fill is in the second one's window and can veto it (a
+#: test pins the case); it does not happen in the six real sessions.
 CONTEXT = 8
 #: Minimum turning rate (rad/s) about the other block, on both sides of the gap.
 MIN_RATE = math.radians(10)

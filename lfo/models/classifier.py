@@ -24,7 +24,7 @@ from lfo.capture.trajectory import Demonstration
 from lfo.models import persistence
 from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo, VAL_FRACTION
 from lfo.models.encoding import FeatureEncoder
-from lfo.models.progress import fit_and_featurize
+from lfo.models.progress import MEMBER_SEED_STEP, featurize, fit_and_featurize
 from lfo.models.training import Batch, fit
 from lfo.utils.errors import InputError
 
@@ -32,8 +32,10 @@ FORMAT = "lfo.classifier/1"
 #: What a model.json without these keys (written before they existed) means.
 LEGACY = {"pool": "none", "ensemble": 1, "label_smoothing": 0.0}
 #: Defaults. ``pool: max`` and ``label_smoothing: 0.1`` raised held-out accuracy on the real
-#: captures from 0.908 to 0.931 (mean of split seeds 0-2, qual); an ensemble of 3 seeds did not
-#: help (seed 0: 0.897 either way) and costs 3x the training, so ``ensemble`` stays 1.
+#: captures from 0.908 to 0.931 (mean of split seeds 0-2, qual; an earlier release). Members
+#: that differed only in initial weights and batch order did not help; members trained apart
+#: (own seed, validation split and sampled sequences) do: ``classifier_ensemble: 3`` in
+#: tasks/model/lstm.yaml, 0.908 -> 0.954 (and 0.943 with other training seeds).
 HYPER = {"hidden": 32, "layers": 1, "pool": "max", "ensemble": 1, "label_smoothing": 0.1}
 
 
@@ -168,19 +170,26 @@ def train_classifier(demos: list[Demonstration], feature_set: str = "both", hype
     if len({d.action for d in known}) < 2:
         raise InputError(f"the classifier needs demonstrations of at least two actions, got {sorted({d.action for d in known})}")
     hyper = {**HYPER, **(hyper or {})}
-    rng = np.random.default_rng(seed)
-    tr_idx, va_idx = split_by_demo(known, val_fraction, seed + 2)
-    train = classifier_sequences([known[i] for i in tr_idx], rng, data_cfg or {})
-    train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
-    val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg or {})
     enc = FeatureEncoder(feature_set, params)
-    fit_and_featurize(enc, train, val)
     loss = make_classifier_loss(float(hyper.get("label_smoothing", 0.0)))
     members, hist = [], {}
-    for k in range(max(1, int(hyper.get("ensemble", 1)))):  # members differ in init and batch order only
-        torch.manual_seed(seed + 1000 * k)
+    for k in range(max(1, int(hyper.get("ensemble", 1)))):
+        # Members trained apart, as the progress ensembles: own seed, validation split and sampled sequences.
+        member_seed = seed + MEMBER_SEED_STEP * k
+        rng = np.random.default_rng(member_seed)
+        tr_idx, va_idx = split_by_demo(known, val_fraction, member_seed + 2)
+        train = classifier_sequences([known[i] for i in tr_idx], rng, data_cfg or {})
+        train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
+        val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg or {})
+        if k == 0:  # one normalisation for every member: the first member's training sequences
+            fit_and_featurize(enc, train, val)
+            n_train, n_val = len(tr_idx), len(va_idx)
+        else:
+            featurize(train, enc)
+            featurize(val, enc)
+        torch.manual_seed(member_seed)
         member = build_net(enc.dim, {**hyper, "ensemble": 1})
-        hk = fit(member, train, val, loss, train_cfg, seed + 1000 * k, log_dir if k == 0 else None,
+        hk = fit(member, train, val, loss, train_cfg, member_seed, log_dir if k == 0 else None,
                  desc="classifier" if k == 0 else f"classifier-{k}", progress_bar=progress_bar)
         members.append(member)
         if not hist:
@@ -189,5 +198,5 @@ def train_classifier(demos: list[Demonstration], feature_set: str = "both", hype
             hist["epochs"] += hk["epochs"]
     net = members[0] if len(members) == 1 else ClassifierEnsemble(members)
     speeds = [s for s in (mean_speed(d) for d in known) if s > 0]
-    info = {"seed": seed, "train_demos": len(tr_idx), "val_demos": len(va_idx), "epochs": hist["epochs"]}
+    info = {"seed": seed, "train_demos": n_train, "val_demos": n_val, "epochs": hist["epochs"]}
     return ActionClassifier(net, enc, "v1", float(np.median(speeds)) if speeds else DEFAULT_SPEED, hyper, info), hist

@@ -65,7 +65,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from lfo.actions import ACTIONS
-from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
+from lfo.capture.trajectory import Demonstration, Step
 from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
@@ -264,7 +264,8 @@ def scaled_demos(demos: list[Demonstration], k: int, lo: float, hi: float, rng: 
 def turned_back(poses: np.ndarray, moving: int, k: int) -> np.ndarray:
     """``poses`` with the mover's path after frame ``k`` mirrored about the line from the static
     block through the mover at ``k``: it comes as close as in a pass, then goes back to the side
-    it came from. Every frame keeps its distance to the static block and its speed."""
+    it came from. Every frame keeps its distance to the static block and its speed; the yaw is
+    kept as it was (mirroring it too would jump at ``k``, up to 45 degrees in one frame)."""
     out = poses.copy()
     centre = poses[k, 1 - moving, :2]
     axis = poses[k, moving, :2] - centre
@@ -274,7 +275,6 @@ def turned_back(poses: np.ndarray, moving: int, k: int) -> np.ndarray:
     u = axis / norm
     rel = poses[k:, moving, :2] - centre
     out[k:, moving, :2] = centre + 2 * (rel @ u)[:, None] * u - rel
-    out[k:, moving, 2] = wrap_quarter(2 * math.atan2(u[1], u[0]) - poses[k:, moving, 2])
     return out
 
 

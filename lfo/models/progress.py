@@ -166,7 +166,7 @@ def sweep_columns(names: list[str], enabled: bool) -> tuple[int, int] | None:
 class ProgressState:
     """LSTM state after a prefix, for ``n`` trajectories at once (``n`` = 1 after ``begin``).
 
-    ``h``/``c``: (layers, n, hidden); ``last``: (n, 2, 3) the last pose frame (the ``prev`` of a
+    ``h``/``c``: (layers, n, hidden), or (layers, n, k * hidden) for an ensemble of k; ``last``: (n, 2, 3) the last pose frame (the ``prev`` of a
     continuation's features); ``progress``: (n,) the value at that frame; ``frames``: frames seen.
     """
 
@@ -203,7 +203,7 @@ class ProgressModel:
         speed: m/s used to turn agent steps into frames.
     """
 
-    def __init__(self, net: ProgressNet, encoder: FeatureEncoder, action: str, version: str = "v1",
+    def __init__(self, net: nn.Module, encoder: FeatureEncoder, action: str, version: str = "v1",
                  speed: float = DEFAULT_SPEED, fps: float = FPS, hyper: dict | None = None, info: dict | None = None):
         self.net = net.eval()
         self.encoder = encoder

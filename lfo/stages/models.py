@@ -63,6 +63,15 @@ def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
     return hyper, train_cfg, data_cfg
 
 
+def classifier_hyper(hyper: dict, cfg_model: dict) -> dict:
+    """The classifier's hyper-parameters: the shared ones from ``hyper`` (not the progress-only
+    ``sweep`` and ``ensemble``), ``classifier_hidden`` and the ``classifier_<key>`` settings."""
+    progress_only = ("sweep", "ensemble")
+    return {**{k: v for k, v in hyper.items() if k not in progress_only},
+            "hidden": int(cfg_model.get("classifier_hidden", hyper.get("hidden", 32))),
+            **{k: cfg_model[f"classifier_{k}"] for k in _CLASSIFIER_KEYS if f"classifier_{k}" in cfg_model}}
+
+
 def reversed_demo(d: Demonstration) -> Demonstration:
     """The demonstration played backwards (its span mirrored), for the separation metric."""
     poses = d.poses()[::-1].copy()
@@ -172,11 +181,7 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     matrix = [[float(models[c].final_progress([d for d in test if d.action == r]).mean()) for c in models] for r in rows]
     metrics["progress_matrix"] = {"rows": rows, "columns": list(models), "mean_final_progress": matrix}
     t0 = time.perf_counter()
-    progress_only = ("sweep", "ensemble")  # the classifier has its own classifier_ensemble
-    clf_hyper = {**{k: v for k, v in hyper.items() if k not in progress_only},
-                 "hidden": int(cfg.get("classifier_hidden", hyper.get("hidden", 32))),
-                 **{k: cfg[f"classifier_{k}"] for k in _CLASSIFIER_KEYS if f"classifier_{k}" in cfg}}
-    clf, hist = train_classifier(train, feature_set, clf_hyper, train_cfg, data_cfg, seed, val_fraction,
+    clf, hist = train_classifier(train, feature_set, classifier_hyper(hyper, cfg), train_cfg, data_cfg, seed, val_fraction,
                                  str(out_dir / "tb" / "classifier"), progress_bar=progress_bar)
     clf_seconds = time.perf_counter() - t0
     clf.save(out_dir / "classifier")

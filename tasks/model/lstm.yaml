@@ -5,7 +5,7 @@ ensemble: 3             # progress networks per action, trained apart (own negat
 classifier_hidden: 32   # classifier LSTM units (more overfits the ~80 training demonstrations)
 classifier_pool: max    # the classifier head also sees the running max of its LSTM outputs (causal): none | max
 classifier_label_smoothing: 0.1  # cross-entropy label smoothing of the classifier
-classifier_ensemble: 1  # classifier networks of different seeds, probabilities averaged (3 did not help)
+classifier_ensemble: 3  # classifier networks trained apart (own seed, validation split, sequences), probabilities averaged
 end_weight: 2.0         # loss weight of the completed frames of own-action sequences (where final progress is read)
 layers: 1               # stacked LSTM layers
 clean_positives: {around: 0.5}  # an action's training demos its own rule grades below this are not its positives (held-out: never)
@@ -20,7 +20,7 @@ lr_drops: 1             # plateaus that first multiply the learning rate by lr_f
 lr_factor: 0.3          # learning-rate factor at such a plateau
 monitor: train          # loss that defines the plateau: train (val is too noisy with ~15 demos/action) | val
 batches_per_epoch: 20   # an epoch = this many mini-batches of shuffled data (fixed work per epoch)
-max_seconds: 110        # wall-clock cap per network (the issue's 2-minute training budget)
+max_seconds: 110        # wall-clock cap per network (each ensemble member; the issue's 2-minute budget is per network)
 grad_clip: 1.0          # gradient norm clip
 test_fraction: 0.25     # held-out demonstrations per action (split by demonstration) for metrics
 val_fraction: 0.1       # of the remaining ones, held back for the validation curve (logged, not trained on)

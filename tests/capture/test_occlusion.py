@@ -100,3 +100,27 @@ def test_turning_rate_is_signed_radians_per_second():
     ccw = circling(0.25, 31)  # 90 deg in 30 frames = 1 s
     assert abs(turning_rate(ccw[:, :2], np.zeros(2), FPS) - math.pi / 2) < 1e-9
     assert abs(turning_rate(ccw[::-1, :2], np.zeros(2), FPS) + math.pi / 2) < 1e-9
+
+
+def test_the_known_limit_two_hidden_stretches_three_frames_apart():
+    """The turning is read on the filled track, so the short-way fill of one hidden stretch,
+    3 frames from the next, spoils the turning measured for the other: one of the two is
+    refilled, not both. Pinned so that a change of this behaviour is seen (docs/capture.md)."""
+    truth = circling(1.6, 240)  # 2.4 deg a frame
+    raw = truth.copy()
+    raw[20:110] = np.nan  # 218 deg hidden
+    raw[113:200] = np.nan  # 3 sightings later, 211 deg hidden
+    filled, _ = fill_gaps(raw)
+    out, n = reroute_gaps(filled, np.isfinite(raw[:, 0]), still(240))
+    assert n == 1
+    assert swept_deg(filled) < swept_deg(out) < 576 - 100
+
+
+def test_gaps_at_the_ends_of_a_session_are_held_not_rerouted():
+    truth = circling(1.0, 150)
+    raw = truth.copy()
+    raw[:40] = np.nan  # not seen yet
+    raw[120:] = np.nan  # no longer seen
+    filled, _ = fill_gaps(raw)
+    out, n = reroute_gaps(filled, np.isfinite(raw[:, 0]), still(150))
+    assert n == 0 and np.array_equal(out, filled)

@@ -82,6 +82,7 @@ def test_departures_of_past_start_at_the_closest_approach_and_are_negatives():
         rel = lambda p: p[:, d.moving, :2] - poses[k, 1 - d.moving, :2]  # about the static block where it was then
         assert np.allclose(np.linalg.norm(rel(s.poses), axis=1), np.linalg.norm(rel(poses), axis=1))
         assert s.target.max() == 0 and len(s.poses) == len(poses)
+        assert np.array_equal(s.poses[:, d.moving, 2], poses[:, d.moving, 2])  # yaw untouched: no jump
         start, end, end_pass = rel(poses)[0], rel(s.poses)[-1], rel(poses)[-1]
         assert np.dot(end, start) > np.dot(end_pass, start)  # turned back towards its start side
     # Only the listed actions get them.

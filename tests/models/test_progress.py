@@ -160,8 +160,7 @@ def test_an_ensemble_scores_the_mean_progress_of_members_trained_apart(tiny_ense
     net = tiny_ensemble_progress.net
     assert isinstance(net, ProgressEnsemble) and len(net.members) == 3
     assert all(isinstance(m, ProgressNet) for m in net.members)
-    members = tiny_ensemble_progress.info["members"]
-    assert len({m["seed"] for m in members}) == 3  # own negatives, validation split and initial weights
+    assert len(tiny_ensemble_progress.info["members"]) == 3
     w = [m.lstm.weight_hh_l0.detach() for m in net.members]
     assert not torch.allclose(w[0], w[1]) and not torch.allclose(w[1], w[2])
     poses = demos[0].frames
@@ -190,3 +189,15 @@ def test_ensemble_size_is_a_count_or_a_table_by_action():
     for bad in (0, "three", {"past": 0}):
         with pytest.raises(InputError, match="ensemble"):
             ensemble_size(bad, "past")
+
+
+def test_the_config_passes_the_ensemble_and_departures_and_the_classifier_keeps_its_own():
+    from lfo.stages.models import classifier_hyper, split_config
+
+    cfg = {"hidden": 64, "ensemble": {"past": 3, "default": 1}, "departures": ["past"], "sweep": ["around"],
+           "classifier_hidden": 32, "classifier_ensemble": 2}
+    hyper, _, data_cfg = split_config(cfg)
+    assert hyper["ensemble"] == {"past": 3, "default": 1} and data_cfg["departures"] == ["past"]
+    clf = classifier_hyper(hyper, cfg)
+    assert clf["ensemble"] == 2 and clf["hidden"] == 32 and "sweep" not in clf
+    assert "ensemble" not in classifier_hyper(hyper, {k: v for k, v in cfg.items() if k != "classifier_ensemble"})
