@@ -238,7 +238,7 @@ class Performer:
     def start_distance(self, action: str) -> tuple[float, float]:
         """Range of start centre distances (block sizes) from which ``action`` is performed."""
         return {"closer": (3.5, 6.5), "away": (1.55, 2.8), "next_to": (3.0, 6.0),
-                "past": (2.6, 5.0), "around": (1.6, 2.6)}[action]
+                "past": (2.6, 5.0), "around": (1.6, 3.3)}[action]
 
     def sample_layout(self, action: str, moving: int, static: np.ndarray | None = None) -> np.ndarray:
         """A random non-overlapping layout (2, 3) from which ``action`` can start.

@@ -12,7 +12,7 @@ import pytest
 
 from lfo.actions import ACTIONS, parse_sentence
 from lfo.capture.constants import BLOCK_SIZE, TABLE_SIDE
-from lfo.capture.default_data import default_dataset
+from lfo.capture.default_data import VERSION, default_dataset
 from lfo.capture.ecat import read_session
 from lfo.capture.kinect import GLYPH_SIDE, MARKERS, KinectCamera, glyph_corners
 from lfo.capture.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_session, squares_overlap
@@ -288,13 +288,13 @@ def test_yaw_drifts_while_sliding():
 def test_default_dataset_is_generated_once(tmp_path, monkeypatch):
     monkeypatch.setenv("LFO_CACHE", str(tmp_path))
     first = default_dataset(seed=2)
-    assert first == tmp_path / "synthetic-v1-s2"
+    assert first == tmp_path / f"synthetic-v{VERSION}-s2"
     params = sorted(first.glob("*/Session1/files.param"))
     assert len(params) == 5
     stamp = [(p.stat().st_mtime_ns, p.stat().st_size) for p in params]
     assert default_dataset(seed=2) == first
     assert [(p.stat().st_mtime_ns, p.stat().st_size) for p in params] == stamp  # reused, not rewritten
-    assert [p.name for p in tmp_path.iterdir()] == ["synthetic-v1-s2"]  # no temporary folders left
+    assert [p.name for p in tmp_path.iterdir()] == [f"synthetic-v{VERSION}-s2"]  # no temporary folders left
     n = sum(len(json.loads((p.parent / "truth.json").read_text())["annotations"]) for p in params)
     assert n == 100
 
@@ -304,7 +304,7 @@ def test_default_dataset_modes_have_their_own_folders(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="mode"):
         default_dataset(seed=2, mode="painted")
     assert list(tmp_path.iterdir()) == []  # nothing half-made left behind
-    assert default_dataset(seed=3, mode="geometric") == tmp_path / "synthetic-v1-s3"
+    assert default_dataset(seed=3, mode="geometric") == tmp_path / f"synthetic-v{VERSION}-s3"
 
 
 def test_command(tmp_path, capsys):
