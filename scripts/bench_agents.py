@@ -10,6 +10,7 @@ candidate-move checks per second (target >= 50,000).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -56,13 +57,15 @@ def main(argv: list[str]) -> dict:
     p.add_argument("--action", default="around")
     p.add_argument("--n", type=int, default=30)
     p.add_argument("--artifacts", type=Path, default=None)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (1: extra threads contend on a loaded machine)")
     args = p.parse_args(argv)
-    torch.set_num_threads(1)  # batched scoring is small; extra threads only contend
+    torch.set_num_threads(args.threads)
     model, which = _model(args.action, args.artifacts)
     sim = Sim2D(Table(block_size=float(getattr(model, "block_size", Table().block_size))),
                 speed=getattr(model, "speed", None))
     layouts = random_layouts(args.n, 4242, sim.table)
-    out = {"action": args.action, "progress_model": which, "layouts": args.n, "speed_m_s": sim.speed}
+    out = {"action": args.action, "progress_model": which, "layouts": args.n, "speed_m_s": sim.speed,
+           "threads": args.threads, "load_average": list(os.getloadavg())}
     from omegaconf import OmegaConf
 
     from lfo.evaluate.rules import evaluate
