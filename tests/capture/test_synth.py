@@ -276,6 +276,19 @@ def test_action_geometry(action, sessions):
         assert min(sweeps) < 0 < max(sweeps)  # clockwise and counter-clockwise
 
 
+def test_around_starts_as_far_out_as_people_did():
+    """People started "around" 1.4-3.3 block sizes off the other cube, and the agents' layouts
+    start 2.5-4 apart; performances that all began within 2.6 left the learned model blind there."""
+    starts = []
+    for seed in range(3):
+        s = perform_session("around", 20, np.random.default_rng(seed))
+        for p in s.performances:
+            rel = s.poses[p.onset, p.moving, :2] - s.poses[p.onset, 1 - p.moving, :2]
+            starts.append(np.hypot(*rel) / B)
+    assert min(starts) > 1.45 and max(starts) > 2.8
+    assert sum(d > 2.6 for d in starts) >= 3
+
+
 def test_yaw_drifts_while_sliding():
     s = perform_session("past", 20, np.random.default_rng(4))
     turns = [abs(s.poses[p.release_end, p.moving, 2] - s.poses[p.onset, p.moving, 2]) for p in s.performances]
