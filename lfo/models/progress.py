@@ -66,17 +66,32 @@ class ProgressNet(nn.Module):
         self.lstm = nn.LSTM(n_in + (1 if self.sweep else 0), hidden, num_layers=layers, batch_first=True)
         self.head = nn.Linear(hidden, 1)
 
-    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False):
+    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False, lengths: torch.Tensor | None = None):
+        """Logits (N, T) (or (N, 1) with ``last_only``) and the recurrent state after the last frame.
+
+        ``lengths`` (N,): sequence ``i`` is only its first ``lengths[i]`` frames (the rest is
+        padding): the state, and the ``last_only`` logit, are those after its own last frame
+        (packed sequences).
+        """
         if self.sweep is None:
-            y, hc = self.lstm(x, hc)
+            inp, sweep = x, None
         else:
             s0 = hc[2] if hc is not None else x.new_zeros(x.shape[0])
             s = s0[:, None] + torch.cumsum(x[..., self.sweep[0]] - x[..., self.sweep[1]], dim=1)
-            y, (h, c) = self.lstm(torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1),
-                                  None if hc is None else (hc[0], hc[1]))
-            hc = (h, c, s[:, -1])
+            inp, sweep = torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1), s
+        h0 = None if hc is None else (hc[0], hc[1])
+        if lengths is None:
+            y, (h, c) = self.lstm(inp, h0)
+            end = torch.full((len(x),), x.shape[1] - 1)
+        else:
+            packed = nn.utils.rnn.pack_padded_sequence(inp, lengths, batch_first=True, enforce_sorted=False)
+            y, (h, c) = self.lstm(packed, h0)
+            y, _ = nn.utils.rnn.pad_packed_sequence(y, batch_first=True, total_length=x.shape[1])
+            end = lengths - 1
+        rows = torch.arange(len(x))
+        hc = (h, c) if sweep is None else (h, c, sweep[rows, end])
         if last_only:
-            y = y[:, -1:]
+            y = y[rows, end][:, None]
         return self.head(y).squeeze(-1), hc
 
 
@@ -98,13 +113,13 @@ class ProgressEnsemble(nn.Module):
         self.members = nn.ModuleList(members)
         self.sweep = members[0].sweep
 
-    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False):
+    def forward(self, x: torch.Tensor, hc=None, last_only: bool = False, lengths: torch.Tensor | None = None):
         k = len(self.members)
         parts = None if hc is None else (hc[0].chunk(k, -1), hc[1].chunk(k, -1))
         probs, hs, cs, rest = [], [], [], ()
         for j, member in enumerate(self.members):
             member_hc = None if hc is None else (parts[0][j], parts[1][j], *hc[2:])
-            logit, out = member(x, member_hc, last_only)
+            logit, out = member(x, member_hc, last_only, lengths)
             probs.append(torch.sigmoid(logit))
             hs.append(out[0])
             cs.append(out[1])
@@ -167,7 +182,7 @@ class ProgressState:
     """LSTM state after a prefix, for ``n`` trajectories at once (``n`` = 1 after ``begin``).
 
     ``h``/``c``: (layers, n, hidden), or (layers, n, k * hidden) for an ensemble of k; ``last``: (n, 2, 3) the last pose frame (the ``prev`` of a
-    continuation's features); ``progress``: (n,) the value at that frame; ``frames``: frames seen.
+    continuation's features); ``progress``: (n,) the value at that frame; ``frames``: (n,) frames seen.
     """
 
     h: torch.Tensor
@@ -175,8 +190,22 @@ class ProgressState:
     last: np.ndarray
     moving: int
     progress: np.ndarray
-    frames: int
+    frames: np.ndarray
     sweep: torch.Tensor | None = None  # (n,) sectors swept so far, for nets that sum them
+
+    @classmethod
+    def gather(cls, states: list["ProgressState"], which: np.ndarray) -> "ProgressState":
+        """Entries ``which`` of ``states`` laid end to end: one batch that continues several prefixes
+        (for example every beam of a look-ahead search) in a single :meth:`ProgressModel.extend` call."""
+        if len({s.moving for s in states}) != 1:
+            raise InputError("gather: the states move different blocks")
+        idx = np.asarray(which, np.int64)
+        t = torch.from_numpy(idx)
+        sweep = None if states[0].sweep is None else torch.cat([s.sweep for s in states])[t]
+        return cls(torch.cat([s.h for s in states], 1)[:, t], torch.cat([s.c for s in states], 1)[:, t],
+                   np.concatenate([s.last for s in states])[idx], states[0].moving,
+                   np.concatenate([s.progress for s in states])[idx],
+                   np.concatenate([np.broadcast_to(s.frames, (len(s),)) for s in states])[idx], sweep)
 
     def __len__(self) -> int:
         return int(self.h.shape[1])
@@ -190,7 +219,7 @@ class ProgressState:
         """The state of trajectory ``i`` alone."""
         sweep = None if self.sweep is None else self.sweep[i : i + 1].clone()
         return ProgressState(self.h[:, i : i + 1].clone(), self.c[:, i : i + 1].clone(), self.last[i : i + 1].copy(),
-                             self.moving, self.progress[i : i + 1].copy(), self.frames, sweep)
+                             self.moving, self.progress[i : i + 1].copy(), self.frames[i : i + 1].copy(), sweep)
 
 
 class ProgressModel:
@@ -223,9 +252,10 @@ class ProgressModel:
         return self.encoder.feature_set
 
     # ---------------------------------------------------------------- scoring
-    def _run(self, feats: np.ndarray, hc=None, last_only: bool = False):
+    def _run(self, feats: np.ndarray, hc=None, last_only: bool = False, lengths: np.ndarray | None = None):
         with torch.inference_mode():
-            logit, hc = self.net(torch.from_numpy(np.ascontiguousarray(feats, dtype=np.float32)), hc, last_only)
+            lengths = None if lengths is None else torch.from_numpy(np.asarray(lengths, np.int64))
+            logit, hc = self.net(torch.from_numpy(np.ascontiguousarray(feats, dtype=np.float32)), hc, last_only, lengths)
             return torch.sigmoid(logit).numpy(), hc
 
     def score_poses(self, poses: np.ndarray, moving: int) -> np.ndarray:
@@ -263,13 +293,18 @@ class ProgressModel:
         arr = check_poses(poses, "begin poses")
         _check_moving(moving)
         p, hc = self._run(self.encoder.encode(arr[None], moving))
-        return ProgressState(hc[0], hc[1], arr[-1:].copy(), moving, p[:, -1].astype(float), len(arr), *hc[2:])
+        return ProgressState(hc[0], hc[1], arr[-1:].copy(), moving, p[:, -1].astype(float), np.array([len(arr)]),
+                             *hc[2:])
 
-    def extend(self, state: ProgressState, segs: np.ndarray) -> tuple[np.ndarray, ProgressState]:
+    def extend(self, state: ProgressState, segs: np.ndarray, at: np.ndarray | None = None,
+               lengths: np.ndarray | None = None) -> tuple[np.ndarray, ProgressState]:
         """Score ``N`` continuations ``segs`` (N, t, 2, 3) of ``state`` (one prefix, or N prefixes).
 
-        Returns (progress at each continuation's last frame (N,), the N new states). Equals
-        scoring the concatenated sequences with :meth:`score_poses` (up to float rounding).
+        Returns (progress at each continuation's last frame (N,), or at its frame ``at[i]`` when
+        ``at`` is given; the N new states, after the last frame). ``lengths`` (N,): continuation
+        ``i`` is only its first ``lengths[i]`` frames; progress and state are those after its own
+        last frame (several moves of different lengths made exactly, in one call). Equals scoring
+        the concatenated sequences with :meth:`score_poses` (up to float rounding).
         """
         segs = np.asarray(segs, dtype=float)
         if segs.ndim == 3:
@@ -286,11 +321,18 @@ class ProgressModel:
         if len(state) == 1 and n > 1:
             hc = (hc[0].expand(-1, n, -1).contiguous(), hc[1].expand(-1, n, -1).contiguous(),
                   *(s.expand(n).contiguous() for s in hc[2:]))
+        at = _frame_indices(at, n, segs.shape[1])
+        own = _frame_indices(None if lengths is None else np.asarray(lengths) - 1, n, segs.shape[1])
+        if at is not None and own is not None:
+            raise InputError("extend: give 'at' or 'lengths', not both")
         feats = self.encoder.encode(segs, state.moving, prev=np.ascontiguousarray(prev))
-        p, hc2 = self._run(feats, hc, last_only=True)
+        p, hc2 = self._run(feats, hc, last_only=at is None, lengths=None if own is None else own + 1)
         end = p[:, -1].astype(float)
-        return end, ProgressState(hc2[0], hc2[1], segs[:, -1].copy(), state.moving, end, state.frames + segs.shape[1],
-                                  *hc2[2:])
+        read = end if at is None else p[np.arange(n), at].astype(float)
+        last = segs[:, -1] if own is None else segs[np.arange(n), own]
+        seen = segs.shape[1] if own is None else own + 1
+        return read, ProgressState(hc2[0], hc2[1], last.copy(), state.moving, end,
+                                   np.broadcast_to(state.frames, (n,)) + seen, *hc2[2:])
 
     # ------------------------------------------------------------ persistence
     def to_config(self) -> dict:
@@ -319,6 +361,16 @@ class ProgressModel:
         persistence.load_state_checked(net, state, folder)
         return cls(net, enc, action, cfg.get("version", "v1"), cfg.get("speed", DEFAULT_SPEED),
                    cfg.get("fps", FPS), hyper, cfg.get("info"))
+
+
+def _frame_indices(at, n: int, t: int) -> np.ndarray | None:
+    """``at`` as (n,) frame indices into continuations of ``t`` frames (None stays None); InputError otherwise."""
+    if at is None:
+        return None
+    idx = np.asarray(at)
+    if idx.shape != (n,) or not np.issubdtype(idx.dtype, np.integer) or (n and (idx.min() < 0 or idx.max() >= t)):
+        raise InputError(f"extend: 'at' must be {n} frame indices in 0..{t - 1}, got {np.asarray(at).tolist()!r:.80}")
+    return idx.astype(np.int64)
 
 
 def _check_moving(moving) -> None:

@@ -27,6 +27,7 @@ from lfo.actions import parse_action
 from lfo.capture.constants import BLOCK_SIZE
 from lfo.capture.trajectory import Demonstration, wrap_pi
 from lfo.sim2d import geometry
+from lfo.utils.errors import InputError
 
 CONTACT = 0.02  # block sizes: a gap this small counts as touching
 
@@ -48,6 +49,16 @@ class RuleState:
 
     def _map(self, fn) -> "RuleState":
         return RuleState(**{k: (fn(v) if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()})
+
+    @classmethod
+    def gather(cls, states: list["RuleState"], which: np.ndarray) -> "RuleState":
+        """Entries ``which`` of ``states`` laid end to end (one batch continuing several prefixes)."""
+        if len({s.moving for s in states}) != 1:
+            raise InputError("gather: the states move different blocks")
+        idx = np.asarray(which, np.int64)
+        arrays = {k: np.concatenate([getattr(s, k) for s in states])[idx]
+                  for k, v in states[0].__dict__.items() if isinstance(v, np.ndarray)}
+        return cls(**arrays, moving=states[0].moving)
 
     def select(self, i: int) -> "RuleState":
         """The state of batch entry ``i`` (as a batch of one)."""
@@ -90,17 +101,32 @@ class RuleProgress:
         _, state = self._run(state, poses[None], moving)
         return state
 
-    def extend(self, state: RuleState, segs: np.ndarray):
-        """Continue ``state`` (one demonstration) with each of ``segs`` ``(N, t, 2, 3)``.
+    def extend(self, state: RuleState, segs: np.ndarray, at: np.ndarray | None = None,
+               lengths: np.ndarray | None = None):
+        """Continue ``state`` (one demonstration, or N) with each of ``segs`` ``(N, t, 2, 3)``.
 
-        Returns ``(progress at each continuation's last frame (N,), states)``.
+        Returns ``(progress at each continuation's last frame (N,), or at its frame at[i], states)``;
+        ``lengths``: continuation ``i`` is only its first ``lengths[i]`` frames (as
+        :meth:`ProgressModel.extend <lfo.models.progress.ProgressModel.extend>`).
         """
         segs = np.asarray(segs, float)
         n = len(segs)
         if len(state) == 1 and n != 1:
             state = state._map(lambda v: np.repeat(v, n, axis=0))
+        if lengths is not None:
+            lengths = np.asarray(lengths, int)
+            prog, parts = np.zeros(n), []
+            for t in np.unique(lengths):
+                idx = np.flatnonzero(lengths == t)
+                p, new = self._run(state._map(lambda v: v[idx]), segs[idx, :t], state.moving)
+                prog[idx] = p[:, -1]
+                parts.append((idx, new))
+            order = np.argsort(np.concatenate([idx for idx, _ in parts]), kind="stable")
+            return prog, RuleState.gather([new for _, new in parts], order)
         prog, new = self._run(state, segs, state.moving)
-        return prog[:, -1].copy(), new
+        if at is None:
+            return prog[:, -1].copy(), new
+        return prog[np.arange(n), np.asarray(at, int)].copy(), new
 
     def score_poses(self, poses: np.ndarray, moving: int) -> np.ndarray:
         """Per-frame progress ``(N, T)`` of whole sequences ``(N, T, 2, 3)``."""

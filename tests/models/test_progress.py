@@ -48,6 +48,50 @@ def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
     assert end3[3] == pytest.approx(end2[0], abs=1e-5)
 
 
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
+def test_extend_reads_progress_at_chosen_frames_and_own_lengths(which, request):
+    """``at`` reads each continuation at its own frame; ``lengths`` ends each at its own last frame."""
+    model = request.getfixturevalue(which)
+    d = make_demo("around", np.random.default_rng(12), moving=1)
+    poses = d.frames
+    lengths = np.array([20, 7, 13, 1])
+    segs = np.repeat(poses[None, 40:60], 4, 0).copy()
+    for i, n in enumerate(lengths):  # hold the last own pose (what the simulator pads with)
+        segs[i, n:] = segs[i, n - 1]
+    state = model.begin(poses[:40], 1)
+    wholes = [model.score_poses(np.concatenate([poses[:40], segs[i, :n]]), 1) for i, n in enumerate(lengths)]
+    read, _ = model.extend(state, segs, at=lengths - 1)
+    assert np.allclose(read, [w[-1] for w in wholes], atol=1e-5)
+    padded, _ = model.extend(state, segs)  # without 'at', the padded end is read: not the same
+    assert not np.allclose(padded[1:3], read[1:3], atol=1e-3)
+    exact, states = model.extend(state, segs, lengths=lengths)
+    assert np.allclose(exact, read, atol=1e-5)
+    assert np.array_equal(states.frames, 40 + lengths) and np.allclose(states.last, segs[np.arange(4), lengths - 1])
+    # The states are those after each continuation's own last frame: extending one goes on from there.
+    more = poses[60:70][None]
+    again, _ = model.extend(states.select(1), more)
+    whole = model.score_poses(np.concatenate([poses[:40], segs[1, :7], more[0]]), 1)
+    assert again[0] == pytest.approx(whole[-1], abs=1e-5)
+    with pytest.raises(InputError, match="'at' must be 4 frame indices in 0..19"):
+        model.extend(state, segs, at=np.array([0, 1, 2, 20]))
+    with pytest.raises(InputError, match="not both"):
+        model.extend(state, segs, at=lengths - 1, lengths=lengths)
+
+
+def test_gathered_states_continue_each_prefix(tiny_ensemble_progress):
+    """States of several prefixes laid end to end extend as each would on its own."""
+    model = tiny_ensemble_progress
+    d = make_demo("around", np.random.default_rng(13), moving=1)
+    a, b = model.begin(d.frames[:30], 1), model.begin(d.frames[:45], 1)
+    segs = np.stack([d.frames[45:60]] * 3)
+    both = type(a).gather([a, b], np.array([1, 0, 1]))
+    assert len(both) == 3 and both.frames.tolist() == [45, 30, 45]
+    got, _ = model.extend(both, segs)
+    alone_a, _ = model.extend(a, segs[:1])
+    alone_b, _ = model.extend(b, segs[:1])
+    assert np.allclose(got, [alone_b[0], alone_a[0], alone_b[0]], atol=1e-5)
+
+
 def test_dense_and_sparse_steps_score_alike(tiny_progress):
     """A performed trajectory (steps) is scored on its interpolated frames, as a capture would be."""
     start = np.array([[0.4, 0.0, 0.0], [0.0, 0.0, 0.0]])
