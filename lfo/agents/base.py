@@ -5,8 +5,9 @@ returns a performed :class:`Demonstration` (steps with the progress after each, 
 name, the wall time). ``model`` is anything with the incremental progress API
 (``begin`` / ``extend`` / ``score_poses``): a learned ProgressModel or ``RuleProgress``.
 
-The speed of search agents comes from :meth:`Episode.score`: all candidate moves of a step are
-checked by the simulator in one vectorised call and scored by the model in one ``extend`` call.
+The speed of search agents comes from :mod:`lfo.agents.scoring`: all candidate moves of a step
+are checked by the simulator in one vectorised call and scored by the model in a few batched
+``extend`` calls.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lfo.actions import sentence_for
+from lfo.agents.scoring import SETTLE, Scored, exact_many, score_many
 from lfo.capture.configs import Layout
 from lfo.capture.trajectory import Demonstration, Step
 from lfo.sim2d import Sim2D
@@ -78,11 +80,17 @@ class SearchAgent(Agent):
         min_gain: a step (level) must gain more than this: a number, or by action (:data:`MIN_GAIN`).
         target: stop once progress reaches this.
         patience: steps (levels) without beating the best progress before giving up.
+        settle: frames of rest after a candidate move at which its progress is read
+            (:mod:`lfo.agents.scoring`); None pads every move to the longest of its batch instead.
     """
 
     kind = "search"  # the name's first part: greedy, lookahead
 
-    def __init__(self, discrete: bool, candidates: int, max_steps: int, min_gain, target: float, patience: int):
+    def __init__(self, discrete: bool, candidates: int, max_steps: int, min_gain, target: float, patience: int,
+                 settle: int | None = SETTLE):
+        if settle is not None and (isinstance(settle, bool) or not isinstance(settle, int) or settle < 0):
+            raise InputError(f"settle: expected a whole number of frames >= 0 or null, got {settle!r}")
+        self.settle = settle
         self.discrete = discrete
         self.candidates = int(candidates)
         self.max_steps = int(max_steps)
@@ -101,18 +109,15 @@ class SearchAgent(Agent):
 
 
 @dataclass
-class Scored:
-    """Candidate moves of one step: legal targets, their progress and model states."""
-
-    targets: np.ndarray  # (M, 3) legal targets only
-    progress: np.ndarray  # (M,)
-    states: object  # the model's batched states (padded continuations)
-    lengths: np.ndarray  # (M,) frames of each move
-
-
-@dataclass
 class Episode:
-    """One demonstration in the making: poses, model state, steps taken, progress so far."""
+    """One demonstration in the making: poses, model state, steps taken, progress so far.
+
+    ``progress`` is the model's value at the last frame of the moves made; ``value`` is what
+    the search compares: the same progress read ``settle`` frames later, as candidate moves are
+    read (:mod:`lfo.agents.scoring`), so that a move's gain is measured against a start read
+    the same way. (A learned model's value on a one-frame start can be far from its settled
+    value: 0.37 against 0.01 on a "closer" model, which left the agents unable to beat the start.)
+    """
 
     poses: np.ndarray
     moving: int
@@ -123,13 +128,18 @@ class Episode:
     steps: list[Step] = field(default_factory=list)
     start: np.ndarray = None
     t0: float = field(default_factory=time.perf_counter)
+    value: float = 0.0
 
     @classmethod
-    def begin(cls, layout: Layout, model, sim: Sim2D) -> "Episode":
+    def begin(cls, layout: Layout, model, sim: Sim2D, settle: int | None = None) -> "Episode":
+        """The episode at ``layout``; its ``value`` is read after ``settle`` frames of rest (if given)."""
         poses = np.array(layout.blocks, float)
         state = model.begin(poses[None], int(layout.moving))
-        return cls(poses, int(layout.moving), model, sim, state, float(np.asarray(state.progress).reshape(-1)[0]),
-                   start=poses.copy())
+        progress = float(np.asarray(state.progress).reshape(-1)[0])
+        value = progress
+        if settle:
+            value = float(model.extend(state, np.repeat(poses[None, None], settle, axis=1))[0][0])
+        return cls(poses, int(layout.moving), model, sim, state, progress, start=poses.copy(), value=value)
 
     @property
     def static(self) -> np.ndarray:
@@ -142,37 +152,24 @@ class Episode:
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
 
-    def score(self, targets: np.ndarray) -> Scored:
-        """Drop illegal targets, then score all legal moves with one ``extend`` call."""
-        targets = np.atleast_2d(np.asarray(targets, float))
-        ok = self.sim.check_moves(self.poses, self.moving, targets)
-        legal = targets[ok]
-        if len(legal) == 0:
-            return Scored(legal, np.zeros(0), None, np.zeros(0, int))
-        segs, n = self.sim.move_frames(self.poses, self.moving, legal)
-        prog, states = self.model.extend(self.state, segs)
-        return Scored(legal, np.asarray(prog, float), states, n)
+    def score(self, targets: np.ndarray, settle: int | None = None) -> Scored:
+        """Drop illegal targets, then score the legal moves (:func:`~lfo.agents.scoring.score_many`)."""
+        return score_many([self], [targets], settle)[0]
 
     def fork(self) -> "Episode":
         """A copy that can be advanced independently (for look-ahead)."""
         return Episode(self.poses.copy(), self.moving, self.model, self.sim, self.state, self.progress,
-                       list(self.steps), self.start, self.t0)
+                       list(self.steps), self.start, self.t0, self.value)
 
     def exact(self, scored: Scored, index: int) -> tuple[float, object]:
-        """Progress and state of candidate ``index`` on its own frames.
+        """Progress and state of candidate ``index`` on its own frames (:func:`~lfo.agents.scoring.exact_many`)."""
+        return exact_many([self], [scored], [(0, index)])[0]
 
-        The scoring batch padded short moves with a rest at the target; the exact state is
-        recomputed unless the move was already the longest (then the batch's state is exact).
-        """
-        if scored.lengths[index] == scored.lengths.max():
-            return float(scored.progress[index]), scored.states.select(index)
-        segs, _ = self.sim.move_frames(self.poses, self.moving, scored.targets[index][None])
-        p, state = self.model.extend(self.state, segs)
-        return float(p[0]), state
-
-    def commit(self, target: np.ndarray, progress: float, state) -> None:
-        """Perform the move to ``target`` whose exact ``progress`` and model ``state`` are known."""
+    def commit(self, target: np.ndarray, progress: float, state, value: float | None = None) -> None:
+        """Perform the move to ``target`` whose exact ``progress`` and model ``state`` are known
+        (``value``: its progress as scoring read it, after the rest; default ``progress``)."""
         self.state, self.progress = state, float(progress)
+        self.value = float(progress if value is None else value)
         self.poses = self.poses.copy()
         self.poses[self.moving] = np.asarray(target, float)
         self.steps.append(Step(self.moving, tuple(float(v) for v in target), True, float(progress)))

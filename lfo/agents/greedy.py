@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfo.agents.base import MIN_GAIN, Episode, SearchAgent, over_budget
+from lfo.agents.scoring import SETTLE
 
 
 class GreedyAgent(SearchAgent):
@@ -21,22 +22,23 @@ class GreedyAgent(SearchAgent):
     kind = "greedy"
 
     def __init__(self, discrete: bool = False, candidates: int = 128, max_steps: int = 10,
-                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 2):
-        super().__init__(discrete, candidates, max_steps, min_gain, target, patience)
+                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 2,
+                 settle: int | None = SETTLE):
+        super().__init__(discrete, candidates, max_steps, min_gain, target, patience, settle)
 
     def perform(self, layout, model, sim, rng, time_budget=None):
-        ep = Episode.begin(layout, model, sim)
+        ep = Episode.begin(layout, model, sim, self.settle)
         min_gain = self.gain_needed(model)
-        best, best_len, waited = ep.progress, 0, 0
+        best, best_len, waited = ep.value, 0, 0
         while len(ep.steps) < self.max_steps and best < self.target and not over_budget(ep, time_budget):
-            scored = ep.score(self.propose(ep, rng))
+            scored = ep.score(self.propose(ep, rng), self.settle)
             if len(scored.progress) == 0:
                 break
             i = int(np.argmax(scored.progress))
-            prog, state = ep.exact(scored, i)  # the move's own frames, without the padding rest
-            ep.commit(scored.targets[i], prog, state)
-            if prog > best + min_gain:
-                best, best_len, waited = prog, len(ep.steps), 0
+            prog, state = ep.exact(scored, i)  # the move's own frames, without the rest it was read after
+            ep.commit(scored.targets[i], prog, state, None if self.settle is None else scored.progress[i])
+            if ep.value > best + min_gain:
+                best, best_len, waited = ep.value, len(ep.steps), 0
             else:
                 waited += 1
                 if waited > self.patience:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfo.agents.base import MIN_GAIN, Episode, SearchAgent, over_budget
+from lfo.agents.scoring import SETTLE, exact_many, score_many
 
 
 class LookaheadAgent(SearchAgent):
@@ -25,43 +26,42 @@ class LookaheadAgent(SearchAgent):
     kind = "lookahead"
 
     def __init__(self, discrete: bool = False, width: int = 4, candidates: int = 96, max_steps: int = 10,
-                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 1):
-        super().__init__(discrete, candidates, max_steps, min_gain, target, patience)
+                 min_gain: float | dict = MIN_GAIN, target: float = 0.98, patience: int = 1,
+                 settle: int | None = SETTLE):
+        super().__init__(discrete, candidates, max_steps, min_gain, target, patience, settle)
         self.width = int(width)
 
     def perform(self, layout, model, sim, rng, time_budget=None):
-        root = Episode.begin(layout, model, sim)
+        root = Episode.begin(layout, model, sim, self.settle)
         min_gain = self.gain_needed(model)
         beams, best, waited = [root], root, 0
         for _ in range(self.max_steps):
-            if best.progress >= self.target or over_budget(root, time_budget):
+            if best.value >= self.target or over_budget(root, time_budget):
                 break
-            children = []  # (progress, beam index, candidate index)
-            scored_all = []
-            for b, ep in enumerate(beams):
-                sc = ep.score(self.propose(ep, rng))
-                scored_all.append(sc)
-                children += [(float(p), b, i) for i, p in enumerate(sc.progress)]
+            scored_all = score_many(beams, [self.propose(ep, rng) for ep in beams], self.settle)
+            children = [(float(p), b, i) for b, sc in enumerate(scored_all) for i, p in enumerate(sc.progress)]
             if not children:
                 break
             children.sort(key=lambda c: -c[0])
-            new_beams = []
+            chosen = []  # (beam index, candidate index)
             for _, b, i in children:
-                parent, sc = beams[b], scored_all[b]
-                target = sc.targets[i]
-                if any(np.allclose(nb.mover, target, atol=0.25 * sim.block_size) for nb in new_beams):
+                target = scored_all[b].targets[i]
+                if any(np.allclose(scored_all[cb].targets[ci], target, atol=0.25 * sim.block_size) for cb, ci in chosen):
                     continue  # keep the beams apart
-                prog, state = parent.exact(sc, i)
-                child = parent.fork()
-                child.commit(target, prog, state)
-                new_beams.append(child)
-                if len(new_beams) >= self.width:
+                chosen.append((b, i))
+                if len(chosen) >= self.width:
                     break
-            if not new_beams:
+            if not chosen:
                 break
-            level_best = max(new_beams, key=lambda e: e.progress)
+            new_beams = []
+            for (b, i), (prog, state) in zip(chosen, exact_many(beams, scored_all, chosen)):
+                child = beams[b].fork()
+                child.commit(scored_all[b].targets[i], prog, state,
+                             None if self.settle is None else scored_all[b].progress[i])
+                new_beams.append(child)
+            level_best = max(new_beams, key=lambda e: e.value)
             beams = new_beams
-            if level_best.progress > best.progress + min_gain:
+            if level_best.value > best.value + min_gain:
                 best, waited = level_best, 0
             else:
                 waited += 1

@@ -4,3 +4,4 @@ params:
   max_steps: 10
   min_gain: {default: 0.03, around: 0.003}  # a move must gain this much (lfo.agents.base.MIN_GAIN says why)
   target: 0.98
+  settle: 6             # frames of rest after a candidate move before its progress is read (null: pad to the longest)

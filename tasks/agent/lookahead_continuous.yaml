@@ -7,3 +7,4 @@ params:
   min_gain: {default: 0.03, around: 0.003}  # a move must gain this much (lfo.agents.base.MIN_GAIN says why)
   target: 0.98
   patience: 3           # levels without a new best before giving up (around/past need detours)
+  settle: 6             # frames of rest after a candidate move before its progress is read (null: pad to the longest)
