@@ -5,3 +5,5 @@ params:
   max_steps: 10         # most moves per demonstration
   min_gain: {default: 0.03, around: 0.003}  # a move must gain this much (lfo.agents.base.MIN_GAIN says why)
   target: 0.98          # stop once progress reaches this
+  patience: 1           # moves without a new best before giving up (docs/agents.md: 1 beat 2 and 0)
+  settle: 6             # frames of rest after a candidate move before its progress is read (null: pad to the longest)
