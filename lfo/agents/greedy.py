@@ -2,10 +2,11 @@
 
 Continuous: candidates drawn around useful places (:func:`continuous_candidates`). Discrete:
 every cell of the qualitative grid around the static block. Stops when no candidate gains more
-than ``min_gain`` (after ``patience`` moves that did not beat the best so far, which lets it leave
-a start a learned progress function rates higher than the first moves), when progress reaches
-``target``, after ``max_steps`` or at the time budget. The demonstration returned ends at its
-best progress: moves after it are dropped.
+than ``min_gain`` (after ``patience`` moves that did not beat the best so far: a move that gains
+little can open the way to one that gains more), when progress reaches ``target``, after
+``max_steps`` or at the time budget. Candidates, and the start, are valued after ``settle``
+frames of rest (:mod:`lfo.agents.scoring`). The demonstration returned ends at its best
+progress: moves after it are dropped.
 """
 
 from __future__ import annotations
