@@ -43,7 +43,7 @@ def test_settled_progress_is_read_that_many_frames_after_each_move(model):
     ep = _episodes(model, sim)[1]
     targets = continuous_candidates(ep, np.random.default_rng(2), 300)
     sc = ep.score(targets, settle=5)
-    assert len(length_buckets(sc.lengths)) > 1  # several batches of similar length were run
+    assert len(length_buckets(sc.lengths, 5)) > 1  # several batches of similar length were run
     prefix = ep.sim.demonstration(ep.start, ep.moving, ep.steps).poses(speed=sim.speed)
     segs, n = sim.move_frames(ep.poses, ep.moving, sc.targets)
     for i in [0, int(np.argmin(n)), int(np.argmax(n)), len(n) // 2]:
