@@ -37,7 +37,7 @@ class GreedyAgent(SearchAgent):
                 break
             i = int(np.argmax(scored.progress))
             prog, state = ep.exact(scored, i)  # the move's own frames, without the rest it was read after
-            ep.commit(scored.targets[i], prog, state, None if self.settle is None else scored.progress[i])
+            ep.commit(scored.targets[i], prog, state, scored.value(i, prog))
             if ep.value > best + min_gain:
                 best, best_len, waited = ep.value, len(ep.steps), 0
             else:

@@ -56,8 +56,7 @@ class LookaheadAgent(SearchAgent):
             new_beams = []
             for (b, i), (prog, state) in zip(chosen, exact_many(beams, scored_all, chosen)):
                 child = beams[b].fork()
-                child.commit(scored_all[b].targets[i], prog, state,
-                             None if self.settle is None else scored_all[b].progress[i])
+                child.commit(scored_all[b].targets[i], prog, state, scored_all[b].value(i, prog))
                 new_beams.append(child)
             level_best = max(new_beams, key=lambda e: e.value)
             beams = new_beams

@@ -36,12 +36,18 @@ CALL_COST, STEP_COST = 130.0, 6.0
 
 @dataclass
 class Scored:
-    """Candidate moves of one step: legal targets, their progress and model states."""
+    """Candidate moves of one step: legal targets, their frames, progress and model states."""
 
     targets: np.ndarray  # (M, 3) legal targets only
     progress: np.ndarray  # (M,)
     states: object  # the model's batched states after the padded batch (None when read after a rest)
     lengths: np.ndarray  # (M,) frames of each move
+    frames: np.ndarray | None = None  # (M, T, 2, 3) each move's frames, padded by holding its target
+
+    def value(self, i: int, exact: float) -> float:
+        """What a search compares for candidate ``i`` once taken: its read after the rest when
+        scoring was settled, else its ``exact`` progress on its own frames."""
+        return exact if self.states is not None else float(self.progress[i])
 
 
 def score_many(episodes: list[Episode], targets: list[np.ndarray], settle: int | None = None) -> list[Scored]:
@@ -68,7 +74,7 @@ def score_many(episodes: list[Episode], targets: list[np.ndarray], settle: int |
                 out.append(Scored(tg, np.zeros(0), None, n))
                 continue
             prog, states = ep.model.extend(ep.state, seg)
-            out.append(Scored(tg, np.asarray(prog, float), states, n))
+            out.append(Scored(tg, np.asarray(prog, float), states, n, seg))
         return out
     owner = np.concatenate([np.full(len(n), e) for e, n in enumerate(lengths)]).astype(int)
     local = np.concatenate([np.arange(len(n)) for n in lengths]).astype(int)
@@ -85,7 +91,7 @@ def score_many(episodes: list[Episode], targets: list[np.ndarray], settle: int |
         ids = np.concatenate(ids)
         state = type(episodes[0].state).gather([ep.state for ep in episodes], owner[ids])
         prog[ids], _ = model.extend(state, np.concatenate(parts), at=n_all[ids] - 1 + settle)
-    return [Scored(legal[e], prog[owner == e], None, lengths[e]) for e in range(len(episodes))]
+    return [Scored(legal[e], prog[owner == e], None, lengths[e], segs[e]) for e in range(len(episodes))]
 
 
 def exact_many(episodes: list[Episode], scored: list[Scored], chosen: list[tuple[int, int]]) -> list[tuple[float, object]]:
@@ -93,8 +99,8 @@ def exact_many(episodes: list[Episode], scored: list[Scored], chosen: list[tuple
 
     Scoring read progress after a rest, or after padding; the state a move is committed with
     must be the one at its own last frame. All chosen moves are run in one ``extend`` call
-    (``lengths``), except those whose batch state was already exact (the longest move of an
-    unsettled batch).
+    (``lengths``) on the frames scoring made, except those whose batch state was already exact
+    (the longest move of an unsettled batch).
     """
     out: list = [None] * len(chosen)
     todo = []
@@ -105,16 +111,12 @@ def exact_many(episodes: list[Episode], scored: list[Scored], chosen: list[tuple
         else:
             todo.append(j)
     if todo:
-        segs, owners = [], []
-        for j in todo:
-            e, i = chosen[j]
-            ep = episodes[e]
-            segs.append(ep.sim.move_frames(ep.poses, ep.moving, scored[e].targets[i][None])[0])
-            owners.append(e)
-        frames = max(s.shape[1] for s in segs)
-        state = type(episodes[0].state).gather([ep.state for ep in episodes], np.array(owners))
-        prog, states = episodes[0].model.extend(state, np.concatenate([hold_last(s, frames) for s in segs]),
-                                                lengths=np.array([s.shape[1] for s in segs]))
+        owners = np.array([chosen[j][0] for j in todo])
+        lengths = np.array([scored[e].lengths[i] for e, i in (chosen[j] for j in todo)])
+        longest = int(lengths.max())
+        segs = np.concatenate([hold_last(scored[e].frames[i : i + 1], longest) for e, i in (chosen[j] for j in todo)])
+        state = type(episodes[0].state).gather([ep.state for ep in episodes], owners)
+        prog, states = episodes[0].model.extend(state, segs, lengths=lengths)
         for k, j in enumerate(todo):
             out[j] = (float(prog[k]), states.select(k))
     return out

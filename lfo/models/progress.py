@@ -216,10 +216,8 @@ class ProgressState:
         return (self.h, self.c) if self.sweep is None else (self.h, self.c, self.sweep)
 
     def select(self, i: int) -> "ProgressState":
-        """The state of trajectory ``i`` alone."""
-        sweep = None if self.sweep is None else self.sweep[i : i + 1].clone()
-        return ProgressState(self.h[:, i : i + 1].clone(), self.c[:, i : i + 1].clone(), self.last[i : i + 1].copy(),
-                             self.moving, self.progress[i : i + 1].copy(), self.frames[i : i + 1].copy(), sweep)
+        """The state of trajectory ``i`` alone (a copy)."""
+        return ProgressState.gather([self], np.array([i]))
 
 
 class ProgressModel:
