@@ -38,7 +38,7 @@ import numpy as np
 
 from lfo.capture.constants import BLOCK_SIZE
 from lfo.features import quantitative
-from lfo.features.qsr import CARDIR_EQ, CARDIR_LABELS, QSRParams, argd_index, cardir_index, qtc_pairwise
+from lfo.features.qsr import CARDIR_EQ, CARDIR_LABELS, QSRParams, argd_index, cardir_index, qtc_symbols
 from lfo.utils.errors import InputError
 
 #: Selectable feature sets (``features=`` in the train config).
@@ -82,39 +82,51 @@ def feature_names(feature_set: str = "both", params: QSRParams | None = None) ->
     return names
 
 
-def _qualitative(cur, before, has_prev, block_size: float, params: QSRParams, out: np.ndarray) -> None:
-    """Fill ``out`` (Dqual, ..., T), feature axis first, with the one-hot QSR columns."""
+def group_sizes(params: QSRParams | None = None) -> list[int]:
+    """Symbols per qualitative one-hot group, in column order (their sum is the qualitative width)."""
+    params = params or QSRParams()
+    return [len(CARDIR_LABELS), len(params.argd_values), 2, 2, 3, 3, 3, 3, len(_D_CARDIR), len(_D_ARGD)]
+
+
+def _relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
+    """Cardinal direction and argd bin of every frame of ``ext`` (..., T+1, 2, 3), mover first: int8
+    (2, ..., T+1). Computed once per frame: each is both a frame's relation and the next frame's
+    previous one."""
+    a, b = ext[..., 0, :2], ext[..., 1, :2]
+    dist = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+    return np.stack([cardir_index(a, b), argd_index(dist, np.asarray(params.argd_values) * block_size)])
+
+
+def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams) -> np.ndarray:
+    """Each frame's symbol in every group of :func:`group_sizes`: int8 (groups, frames), -1 where undefined.
+
+    ``relations`` (2, 2, frames): :func:`_relations` of these frames and of their previous ones.
+    """
     a, b = cur[..., 0, :2], cur[..., 1, :2]
     pa, pb = before[..., 0, :2], before[..., 1, :2]
-    known = has_prev > 0
-    off = 0
-
-    def onehot(code, n, mask=None):
-        nonlocal off
-        for k in range(n):
-            hot = code == k
-            out[off + k] = hot if mask is None else hot & mask
-        off += n
-
-    cd, pcd = cardir_index(a, b), cardir_index(pa, pb)
-    onehot(cd, len(CARDIR_LABELS))
-    th = np.asarray(params.argd_values) * block_size
-    dist = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
-    pdist = np.hypot(pa[..., 0] - pb[..., 0], pa[..., 1] - pb[..., 1])
-    ai, pai = argd_index(dist, th), argd_index(pdist, th)
-    onehot(ai, len(th))
-    for p, pp in ((a, pa), (b, pb)):
-        static = (np.hypot(p[..., 0] - pp[..., 0], p[..., 1] - pp[..., 1]) <= params.mos).astype(np.int8)
-        onehot(static, 2, known)  # code 0 = m, 1 = s
-    qtc = qtc_pairwise(pa, pb, a, b, params.qtc) + 1  # -1, 0, 1 -> 0, 1, 2
-    for j in range(4):
-        onehot(qtc[..., j], 3, known)
+    unknown = has_prev <= 0
+    codes = np.empty((len(group_sizes(params)), len(cur)), dtype=np.int8)
+    (cd, ai), (pcd, pai) = relations
+    codes[0], codes[1] = cd, ai
+    for g, (p, pp) in enumerate(((a, pa), (b, pb)), start=2):
+        codes[g] = np.hypot(p[..., 0] - pp[..., 0], p[..., 1] - pp[..., 1]) <= params.mos  # 0 = m, 1 = s
+    codes[4:8] = qtc_symbols(pa, pb, a, b, params.qtc) + 1  # -1, 0, 1 -> 0, 1, 2
     step = (cd.astype(np.int16) - pcd) % 8
     d_cardir = np.select([step == 0, step <= 3, step >= 5], [1, 2, 0], 3)  # ccw same cw other
     eq = (cd == CARDIR_EQ) | (pcd == CARDIR_EQ)
-    d_cardir = np.where(eq, np.where(cd == pcd, 1, 3), d_cardir).astype(np.int8)
-    onehot(d_cardir, 4, known)
-    onehot((np.sign(ai.astype(np.int16) - pai) + 1).astype(np.int8), 3, known)
+    codes[8] = np.where(eq, np.where(cd == pcd, 1, 3), d_cardir)
+    codes[9] = np.sign(ai.astype(np.int16) - pai) + 1
+    codes[2:, unknown] = -1
+    return codes
+
+
+def _onehot(codes: np.ndarray, sizes: list[int], out: np.ndarray) -> None:
+    """Fill ``out`` (sum(sizes), frames) with the one-hot columns of ``codes`` (an undefined -1 is all 0)."""
+    off = 0
+    for code, n in zip(codes, sizes):
+        for k in range(n):
+            out[off + k] = code == k
+        off += n
     assert off == len(out), "every qualitative column is written"
 
 
@@ -173,24 +185,14 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     """
     check_set(feature_set)
     params = params or QSRParams()
-    poses, mov, prev = _validate(poses, moving, prev)
-    if not (np.isfinite(block_size) and block_size > 0):
-        raise InputError(f"block_size: expected a positive size in metres, got {block_size!r}")
-    cur = _mover_first(poses, mov)
-    T = cur.shape[-3]
-    first = cur[..., :1, :, :] if prev is None else _mover_first(prev, mov)[..., None, :, :]
-    before = np.concatenate([first, cur[..., :-1, :, :]], axis=-3) if T else cur
-    has_prev = np.ones(cur.shape[:-2], dtype=np.float64)
-    if prev is None and T:
-        has_prev[..., 0] = 0.0
+    cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
     nq = len(quantitative.COLUMNS)
     quant = feature_set in ("quant", "both")
     dim = len(feature_names(feature_set, params))
+    sizes = group_sizes(params)
     # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
-    # flattened and processed in cache-sized chunks, each written feature-axis first
-    # (contiguous column writes) and transposed once into the output.
-    lead = cur.shape[:-2]
-    cur, before, has_prev = cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1)
+    # processed in cache-sized chunks, each written feature-axis first (contiguous column
+    # writes) and transposed once into the output.
     out = np.empty((len(cur), dim), dtype=np.float32)
     for s in range(0, len(cur), _CHUNK_FRAMES):
         e = min(s + _CHUNK_FRAMES, len(cur))
@@ -198,9 +200,71 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         if quant:
             quantitative.compute(cur[s:e], before[s:e], has_prev[s:e], params.mos, buf)
         if feature_set in ("qual", "both"):
-            _qualitative(cur[s:e], before[s:e], has_prev[s:e], block_size, params, buf[nq if quant else 0:])
+            if s == 0:
+                relations = _pair_relations(ext, block_size, params)
+            codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params)
+            _onehot(codes, sizes, buf[nq if quant else 0:])
         out[s:e] = buf.T
     return out.reshape(lead + (dim,))
+
+
+def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRParams | None = None,
+                     prev=None) -> tuple[np.ndarray, np.ndarray]:
+    """The qualitative features as (their distinct rows (U, D) float32, every frame's row (..., T) int64).
+
+    ``rows[index] == extract(poses, moving, block_size, "qual", params, prev)`` exactly, without
+    writing the one-hot row of every frame: a batch of agent continuations holds a few dozen
+    distinct rows, and the progress model projects each once (:mod:`lfo.models.table_lstm`).
+    Same arguments and errors as :func:`extract`.
+    """
+    params = params or QSRParams()
+    cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
+    relations = _pair_relations(ext, block_size, params)
+    sizes = group_sizes(params)
+    keys = np.empty(len(cur), dtype=np.int64)
+    for s in range(0, len(cur), _CHUNK_FRAMES):
+        e = min(s + _CHUNK_FRAMES, len(cur))
+        codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params)
+        key = np.zeros(e - s, dtype=np.int64)
+        for code, n in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
+            key *= n + 1
+            key += code
+            key += 1
+        keys[s:e] = key
+    distinct, index = np.unique(keys, return_inverse=True)
+    codes = np.empty((len(sizes), len(distinct)), dtype=np.int8)
+    rest = distinct.copy()
+    for g, n in enumerate(sizes):
+        codes[g] = rest % (n + 1) - 1
+        rest //= n + 1
+    rows = np.empty((sum(sizes), len(distinct)), dtype=np.float32)
+    _onehot(codes, sizes, rows)
+    return np.ascontiguousarray(rows.T), index.reshape(lead)
+
+
+def _frames(poses, moving, prev, block_size):
+    """Validated frames, the mover first: (cur (M, 2, 3), before (M, 2, 3), has_prev (M,) flattened, lead
+    shape, ext (..., T+1, 2, 3) = the frame before the first (or the first itself) + cur)."""
+    poses, mov, prev = _validate(poses, moving, prev)
+    if not (np.isfinite(block_size) and block_size > 0):
+        raise InputError(f"block_size: expected a positive size in metres, got {block_size!r}")
+    cur = _mover_first(poses, mov)
+    first = cur[..., :1, :, :] if prev is None else _mover_first(prev, mov)[..., None, :, :]
+    ext = np.concatenate([first, cur], axis=-3)
+    before = ext[..., :-1, :, :] if cur.shape[-3] else cur
+    has_prev = np.ones(cur.shape[:-2], dtype=np.float64)
+    if prev is None and cur.shape[-3]:
+        has_prev[..., 0] = 0.0
+    lead = cur.shape[:-2]
+    return cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1), lead, ext
+
+
+def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
+    """:func:`_relations` of every frame and of its previous frame, flattened: int8 (2 [this, previous], 2, M)."""
+    rel = _relations(ext, block_size, params)
+    if ext.shape[-3] == 0:  # no frames: nothing before them either
+        return np.zeros((2, 2, 0), dtype=np.int8)
+    return np.stack([rel[..., 1:].reshape(2, -1), rel[..., :-1].reshape(2, -1)])
 
 
 def extract_demos(demos, feature_set: str = "both", params: QSRParams | None = None,

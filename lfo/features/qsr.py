@@ -214,6 +214,11 @@ def qtc_pairwise(a0, b0, a1, b1, quantum: float) -> np.ndarray:
     The double cross is built on the previous positions (a0, b0), as QSRLib does. All inputs
     (..., 2); returns int8 (..., 4).
     """
+    return np.moveaxis(qtc_symbols(a0, b0, a1, b1, quantum), 0, -1)
+
+
+def qtc_symbols(a0, b0, a1, b1, quantum: float) -> np.ndarray:
+    """:func:`qtc_pairwise` with the four symbols first: int8 (4, ...), each -1, 0 or 1."""
     a0, b0, a1, b1 = (np.asarray(v, float) for v in (a0, b0, a1, b1))
     d = b0 - a0
     norm = np.hypot(d[..., 0], d[..., 1])
@@ -227,12 +232,11 @@ def qtc_pairwise(a0, b0, a1, b1, quantum: float) -> np.ndarray:
     # Side constraints: cross(u, displacement) > 0 is left of the directed line = -.
     side_a = ux * da[..., 1] - uy * da[..., 0]  # line A->B
     side_b = -(ux * db[..., 1] - uy * db[..., 0])  # line B->A
-    q1 = np.where(along_a > quantum, -1, np.where(along_a < -quantum, 1, 0))
-    q2 = np.where(along_b > quantum, -1, np.where(along_b < -quantum, 1, 0))
-    q4 = np.where(side_a > quantum, -1, np.where(side_a < -quantum, 1, 0))
-    q5 = np.where(side_b > quantum, -1, np.where(side_b < -quantum, 1, 0))
-    out = np.stack([q1, q2, q4, q5], axis=-1).astype(np.int8)
-    return np.where(ok[..., None], out, np.int8(0))
+    out = np.empty((4,) + norm.shape, dtype=np.int8)
+    for j, v in enumerate((along_a, along_b, side_a, side_b)):
+        np.subtract(v < -quantum, v > quantum, out=out[j], dtype=np.int8)  # > quantum: -, < -quantum: +
+    out[:, ~ok] = 0
+    return out
 
 
 def qtc_c(a_xy, b_xy, quantum: float, prev_a=None, prev_b=None) -> np.ndarray:

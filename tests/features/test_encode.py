@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lfo.capture.trajectory import Step, interpolate_steps
-from lfo.features import FEATURE_SETS, QSRParams, extract, feature_names, qualitative_names
+from lfo.features import FEATURE_SETS, QSRParams, extract, extract_distinct, feature_names, qualitative_names
 from lfo.features import quantitative
 from lfo.features.qsr import relations
 from lfo.utils.errors import InputError
@@ -72,6 +72,24 @@ def test_batch_equals_loop():
     np.testing.assert_array_equal(batch, loop)
     assert batch.shape[-1] == len(feature_names("both", params))
     assert "argd=touching" in feature_names("both", params)
+
+
+@pytest.mark.parametrize("with_prev", [False, True])
+def test_distinct_rows_rebuild_the_qualitative_features(with_prev):
+    """extract_distinct gives each distinct row once and every frame's row: rows[index] == extract(qual)."""
+    poses = random_walks(40, 25, seed=8)
+    poses[:10] = poses[0]  # repeated sequences and a static pair share rows
+    poses[10:15, :, 1] = poses[10:15, :1, 1]
+    moving = np.arange(40) % 2
+    params = QSRParams(argd={"touching": 1.1, "close": 2.0, "far": 5.0})
+    prev = poses[:, 0] if with_prev else None
+    dense = extract(poses[:, 1:], moving, block_size=0.05, feature_set="qual", params=params, prev=prev)
+    rows, index = extract_distinct(poses[:, 1:], moving, block_size=0.05, params=params, prev=prev)
+    assert index.shape == (40, 24) and rows.dtype == np.float32
+    np.testing.assert_array_equal(rows[index], dense)
+    assert len(rows) == len(np.unique(dense.reshape(-1, dense.shape[-1]), axis=0))  # each row once
+    one_rows, one_index = extract_distinct(poses[3, :1], 1)  # a single frame, no previous one
+    np.testing.assert_array_equal(one_rows[one_index], extract(poses[3, :1], 1, feature_set="qual"))
 
 
 def test_one_hot_groups_and_first_frame():
