@@ -3,7 +3,9 @@
 
 1. Progress inference on the agents' hot path: one prefix (``begin``) and a batch of 1,000
    candidate continuations of 20 frames (``extend``), median wall time over ``reps`` runs,
-   end to end (features + LSTM) and the LSTM part alone. Target: <= 50 ms on 2 cores.
+   end to end (features + LSTM; target <= 50 ms on 2 cores), its two parts (the distinct
+   feature rows, the gate-table LSTM of ``lfo.models.table_lstm``; ``qual`` only), and the
+   path it replaced (every frame's feature row through ``nn.LSTM``) with the ratio.
 2. Training one action's progress model to its plateau (early stopping), with the stage's
    default configuration, on the real captures (``--data``, default ../shared/data/ecat) or,
    if absent, the synthetic default set. Target: <= 120 s.
@@ -72,20 +74,34 @@ def main(argv: list[str]) -> dict:
     steps[:, :, 1 - demo.moving] = 0  # the static block stays put
     segs = last + np.cumsum(steps, axis=1)
     state = model.begin(prefix, demo.moving)
-    times, lstm_times = [], []
-    feats = model.encoder.encode(segs, demo.moving, prev=np.broadcast_to(last, (1000, 2, 3)).copy())
-    for _ in range(args.reps):
+    prev = np.broadcast_to(last, (1000, 2, 3)).copy()
+    h = state.h.expand(-1, 1000, -1).contiguous()
+    c = state.c.expand(-1, 1000, -1).contiguous()
+    rest = tuple(s.expand(1000).contiguous() for s in state.recurrent[2:])  # the swept bearing, if the net sums it
+    table = model.encoder.encode_distinct(segs, demo.moving, prev=prev)  # None for sets with continuous columns
+    times, feature_times, lstm_times, dense_times = [], [], [], []
+    for _ in range(args.reps):  # interleaved, so that a slow spell of the shared machine hits every figure alike
         t0 = time.perf_counter()
         model.extend(state, segs)
         times.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        h = state.h.expand(-1, 1000, -1).contiguous()
-        c = state.c.expand(-1, 1000, -1).contiguous()
-        rest = tuple(s.expand(1000).contiguous() for s in state.recurrent[2:])  # the swept bearing, if the net sums it
-        model._run(feats, (h, c, *rest), last_only=True)
-        lstm_times.append(time.perf_counter() - t0)
+        if table is not None:
+            t0 = time.perf_counter()
+            model.encoder.encode_distinct(segs, demo.moving, prev=prev)
+            feature_times.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            model._run_rows(*table, (h, c, *rest), last_only=True)
+            lstm_times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()  # what extend did before the gate table: every frame's row, nn.LSTM
+        model._run(model.encoder.encode(segs, demo.moving, prev=prev), (h, c, *rest), last_only=True)
+        dense_times.append(time.perf_counter() - t0)
+
+    def ms(values):
+        return round(1000 * statistics.median(values), 2) if values else None
+
     out["inference_1000x20"] = {
-        "median_ms": round(1000 * statistics.median(times), 2), "lstm_only_median_ms": round(1000 * statistics.median(lstm_times), 2),
-        "min_ms": round(1000 * min(times), 2), "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "features": model.encoder.dim, "target_ms": 50,
+        "median_ms": ms(times), "min_ms": round(1000 * min(times), 2), "target_ms": 50,
+        "features_median_ms": ms(feature_times), "lstm_median_ms": ms(lstm_times),
+        "dense_nn_lstm_median_ms": ms(dense_times), "dense_over_extend": round(statistics.median(dense_times) / statistics.median(times), 2),
+        "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "features": model.encoder.dim,
     }
     return out

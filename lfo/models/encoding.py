@@ -66,6 +66,16 @@ class FeatureEncoder:
         """Normalised features (..., T, D) float32, clipped to +-CLIP; non-finite values become 0."""
         return self.normalise(self.raw(poses, moving, prev))
 
+    def encode_distinct(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None):
+        """(distinct normalised rows (U, D), every frame's row (..., T)) with ``rows[index] == encode(...)``,
+        for the qualitative set (one-hot rows repeat); None for sets with continuous columns."""
+        if self.feature_set != "qual":
+            return None
+        from lfo import features
+
+        rows, index = features.extract_distinct(poses, moving, block_size=self.block_size, params=self._qp, prev=prev)
+        return self.normalise(rows), index
+
     def normalise(self, raw: np.ndarray) -> np.ndarray:
         """:meth:`encode` of features already extracted by :meth:`raw` (may reuse ``raw``'s memory)."""
         x = np.asarray(raw, dtype=np.float32)

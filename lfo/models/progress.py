@@ -34,7 +34,7 @@ from torch import nn
 from lfo.actions import parse_action
 from lfo.capture.constants import DEFAULT_SPEED, FPS
 from lfo.capture.trajectory import Demonstration
-from lfo.models import persistence
+from lfo.models import persistence, table_lstm
 from lfo.models.datasets import Sequence, check_poses, demo_poses, mean_speed, progress_sequences, rigid_copies, split_by_demo, VAL_FRACTION
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.training import Batch, fit
@@ -73,23 +73,49 @@ class ProgressNet(nn.Module):
         padding): the state, and the ``last_only`` logit, are those after its own last frame
         (packed sequences).
         """
-        if self.sweep is None:
-            inp, sweep = x, None
-        else:
-            s0 = hc[2] if hc is not None else x.new_zeros(x.shape[0])
-            s = s0[:, None] + torch.cumsum(x[..., self.sweep[0]] - x[..., self.sweep[1]], dim=1)
-            inp, sweep = torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1), s
+        inp, sweep = self.inputs(x, hc)
         h0 = None if hc is None else (hc[0], hc[1])
         if lengths is None:
             y, (h, c) = self.lstm(inp, h0)
-            end = torch.full((len(x),), x.shape[1] - 1)
         else:
             packed = nn.utils.rnn.pack_padded_sequence(inp, lengths, batch_first=True, enforce_sorted=False)
             y, (h, c) = self.lstm(packed, h0)
             y, _ = nn.utils.rnn.pad_packed_sequence(y, batch_first=True, total_length=x.shape[1])
-            end = lengths - 1
-        rows = torch.arange(len(x))
-        hc = (h, c) if sweep is None else (h, c, sweep[rows, end])
+        return self.finish(y, (h, c), sweep, lengths, last_only)
+
+    def forward_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None, last_only: bool = False):
+        """:meth:`forward` of ``x = rows[index]`` (rows (U, D), index (N, T)), through the gate table
+        of :mod:`lfo.models.table_lstm` where it applies."""
+        return _forward_rows([self], rows, index, hc, last_only) or self(rows[torch.from_numpy(index)], hc, last_only)
+
+    def rows_inputs(self, rows: torch.Tensor, index: np.ndarray, hc=None):
+        """:meth:`inputs` for ``x = rows[index]``, as (distinct input rows, index, swept sum per frame or None)."""
+        if self.sweep is None:
+            return rows, index, None
+        turn = (rows[:, self.sweep[0]] - rows[:, self.sweep[1]]).numpy()[index]  # (N, T)
+        s0 = np.zeros(len(index)) if hc is None else hc[2].numpy()
+        s = s0[:, None] + np.cumsum(turn, axis=1, dtype=np.float64)
+        swept, which = np.unique(np.abs(s) / 8.0, return_inverse=True)
+        pairs, index = np.unique(index * len(swept) + which.reshape(index.shape), return_inverse=True)
+        base, extra = np.divmod(pairs, len(swept))
+        joined = torch.cat([rows[torch.from_numpy(base)], torch.from_numpy(swept[extra]).float()[:, None]], dim=1)
+        return joined, index.reshape(s.shape), torch.from_numpy(s).float()
+
+    def inputs(self, x: torch.Tensor, hc=None) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The LSTM's input (the features, plus the swept bearing if the net sums it) and that sum per frame."""
+        if self.sweep is None:
+            return x, None
+        s0 = hc[2] if hc is not None else x.new_zeros(x.shape[0])
+        s = s0[:, None] + torch.cumsum(x[..., self.sweep[0]] - x[..., self.sweep[1]], dim=1)
+        return torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1), s
+
+    def finish(self, y: torch.Tensor, hc: tuple, sweep: torch.Tensor | None, lengths: torch.Tensor | None,
+               last_only: bool):
+        """Logits from the LSTM outputs ``y`` (N, T, H), and the state with the sweep at each sequence's end."""
+        rows = torch.arange(len(y))
+        end = torch.full((len(y),), y.shape[1] - 1) if lengths is None else lengths - 1
+        if sweep is not None:
+            hc = (*hc, sweep[rows, -1 if lengths is None else end])
         if last_only:
             y = y[rows, end][:, None]
         return self.head(y).squeeze(-1), hc
@@ -114,18 +140,41 @@ class ProgressEnsemble(nn.Module):
         self.sweep = members[0].sweep
 
     def forward(self, x: torch.Tensor, hc=None, last_only: bool = False, lengths: torch.Tensor | None = None):
-        k = len(self.members)
-        parts = None if hc is None else (hc[0].chunk(k, -1), hc[1].chunk(k, -1))
-        probs, hs, cs, rest = [], [], [], ()
-        for j, member in enumerate(self.members):
-            member_hc = None if hc is None else (parts[0][j], parts[1][j], *hc[2:])
-            logit, out = member(x, member_hc, last_only, lengths)
-            probs.append(torch.sigmoid(logit))
-            hs.append(out[0])
-            cs.append(out[1])
-            rest = tuple(out[2:])
-        p = torch.stack(probs).mean(0).clamp(1e-6, 1 - 1e-6)
-        return torch.logit(p), (torch.cat(hs, -1), torch.cat(cs, -1), *rest)
+        states = _member_states(hc, len(self.members))
+        return _mean([member(x, state, last_only, lengths) for member, state in zip(self.members, states)])
+
+    def forward_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None, last_only: bool = False):
+        """:meth:`forward` of ``x = rows[index]``; the members share one :class:`~lfo.models.table_lstm.Plan`."""
+        return _forward_rows(list(self.members), rows, index, hc, last_only) or self(rows[torch.from_numpy(index)], hc, last_only)
+
+
+def _member_states(hc, k: int) -> list:
+    """Each member's recurrent state from an ensemble's (members' h / c side by side; the sweep shared)."""
+    if hc is None:
+        return [None] * k
+    parts = (hc[0].chunk(k, -1), hc[1].chunk(k, -1))
+    return [(parts[0][j], parts[1][j], *hc[2:]) for j in range(k)]
+
+
+def _mean(outs: list) -> tuple:
+    """An ensemble's output from its members' (logit, state): the logit of the mean progress, the states joined."""
+    p = torch.stack([torch.sigmoid(logit) for logit, _ in outs]).mean(0).clamp(1e-6, 1 - 1e-6)
+    rest = tuple(outs[-1][1][2:])
+    return torch.logit(p), (torch.cat([o[1][0] for o in outs], -1), torch.cat([o[1][1] for o in outs], -1), *rest)
+
+
+def _forward_rows(members: list["ProgressNet"], rows: torch.Tensor, index: np.ndarray, hc, last_only: bool):
+    """``forward`` of ``rows[index]`` for one net (``members`` = [net]) or an ensemble, through the gate
+    table; None where it does not apply."""
+    states = [None] * len(members) if hc is None else (_member_states(hc, len(members)) if len(members) > 1 else [hc])
+    inp, index, sweep = members[0].rows_inputs(rows, index, hc)
+    fast = table_lstm.run([m.lstm for m in members], inp, index, [None if s is None else s[:2] for s in states],
+                          outputs=not last_only)
+    if fast is None:
+        return None
+    outs = [m.finish(y if y is not None else h[0][:, None], (h, c), sweep, None, last_only=False)
+            for m, (y, h, c) in zip(members, fast)]
+    return outs[0] if len(members) == 1 else _mean(outs)
 
 
 def build_net(enc: FeatureEncoder, hyper: dict) -> nn.Module:
@@ -256,6 +305,12 @@ class ProgressModel:
             logit, hc = self.net(torch.from_numpy(np.ascontiguousarray(feats, dtype=np.float32)), hc, last_only, lengths)
             return torch.sigmoid(logit).numpy(), hc
 
+    def _run_rows(self, rows: np.ndarray, index: np.ndarray, hc=None, last_only: bool = False):
+        """:meth:`_run` of the features ``rows[index]`` (distinct rows, every frame's row)."""
+        with torch.inference_mode():
+            logit, hc = self.net.forward_rows(torch.from_numpy(np.ascontiguousarray(rows, dtype=np.float32)), index, hc, last_only)
+            return torch.sigmoid(logit).numpy(), hc
+
     def score_poses(self, poses: np.ndarray, moving: int) -> np.ndarray:
         """Per-frame progress for a batch ``(N, T, 2, 3)`` -> ``(N, T)`` (or ``(T, 2, 3)`` -> ``(T,)``)."""
         arr = np.asarray(poses, dtype=float)
@@ -323,8 +378,15 @@ class ProgressModel:
         own = _frame_indices(None if lengths is None else np.asarray(lengths) - 1, n, segs.shape[1])
         if at is not None and own is not None:
             raise InputError("extend: give 'at' or 'lengths', not both")
-        feats = self.encoder.encode(segs, state.moving, prev=np.ascontiguousarray(prev))
-        p, hc2 = self._run(feats, hc, last_only=at is None, lengths=None if own is None else own + 1)
+        prev = np.ascontiguousarray(prev)
+        table = None
+        if own is None and n * segs.shape[1] >= table_lstm.MIN_FRAMES:  # the agents' batches: see table_lstm
+            table = self.encoder.encode_distinct(segs, state.moving, prev=prev)
+        if table is not None:
+            p, hc2 = self._run_rows(*table, hc, last_only=at is None)
+        else:
+            feats = self.encoder.encode(segs, state.moving, prev=prev)
+            p, hc2 = self._run(feats, hc, last_only=at is None, lengths=None if own is None else own + 1)
         end = p[:, -1].astype(float)
         read = end if at is None else p[np.arange(n), at].astype(float)
         last = segs[:, -1] if own is None else segs[np.arange(n), own]
