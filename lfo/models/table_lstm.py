@@ -70,7 +70,7 @@ class Plan:
 
     @property
     def work(self) -> int:
-        """Frames computed (the batch's N x T without the sharing)."""
+        """Frames computed: at most the batch's N x T, fewer where prefixes are shared."""
         return sum(len(row) for _, row, _ in self.steps)
 
 
@@ -78,8 +78,10 @@ def plan(rows: torch.Tensor, index: np.ndarray, states) -> Plan:
     """The :class:`Plan` of a batch whose frame ``t`` of sequence ``i`` is ``rows[index[i, t]]``, from
     ``states`` (per member (h0, c0), or None for zeros)."""
     n, t = index.shape
-    if any(s is None for s in states):
+    if all(s is None for s in states):
         starts, ids = None, np.zeros(n, np.int64)
+    elif any(s is None for s in states):
+        raise ValueError("plan: give every member a start state, or none")
     else:
         joined = torch.cat([part[0] for state in states for part in state], dim=1)  # (N, 2 k H)
         found = distinct_rows(joined)
