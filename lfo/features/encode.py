@@ -190,6 +190,7 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     quant = feature_set in ("quant", "both")
     dim = len(feature_names(feature_set, params))
     sizes = group_sizes(params)
+    relations = _pair_relations(ext, block_size, params) if feature_set in ("qual", "both") else None
     # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
     # processed in cache-sized chunks, each written feature-axis first (contiguous column
     # writes) and transposed once into the output.
@@ -200,8 +201,6 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         if quant:
             quantitative.compute(cur[s:e], before[s:e], has_prev[s:e], params.mos, buf)
         if feature_set in ("qual", "both"):
-            if s == 0:
-                relations = _pair_relations(ext, block_size, params)
             codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params)
             _onehot(codes, sizes, buf[nq if quant else 0:])
         out[s:e] = buf.T
@@ -262,9 +261,8 @@ def _frames(poses, moving, prev, block_size):
 def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
     """:func:`_relations` of every frame and of its previous frame, flattened: int8 (2 [this, previous], 2, M)."""
     rel = _relations(ext, block_size, params)
-    if ext.shape[-3] == 0:  # no frames: nothing before them either
-        return np.zeros((2, 2, 0), dtype=np.int8)
-    return np.stack([rel[..., 1:].reshape(2, -1), rel[..., :-1].reshape(2, -1)])
+    m = ext[..., 1:, 0, 0].size  # the frames after the first of ext
+    return np.stack([rel[..., 1:].reshape(2, m), rel[..., :-1].reshape(2, m)])
 
 
 def extract_demos(demos, feature_set: str = "both", params: QSRParams | None = None,
