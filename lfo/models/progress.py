@@ -19,6 +19,9 @@ Design (why):
   model), the same frames a camera would have seen; dense captures are scored as they are.
 - Features come from :mod:`lfo.features` through :class:`lfo.models.encoding.FeatureEncoder`
   with the block size saved in the model (the same for every scorer: dense, sparse, batched).
+- ``extend`` scores the agents' large ``qual`` batches through :mod:`lfo.models.table_lstm`
+  (distinct feature rows projected once, shared prefixes computed once); equal to ``nn.LSTM``
+  to float rounding, 1.5x faster on the 1,000 x 20 benchmark.
 """
 
 from __future__ import annotations
