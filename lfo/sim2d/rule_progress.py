@@ -109,6 +109,8 @@ class RuleProgress:
         ``lengths``: continuation ``i`` is only its first ``lengths[i]`` frames (as
         :meth:`ProgressModel.extend <lfo.models.progress.ProgressModel.extend>`).
         """
+        if at is not None and lengths is not None:
+            raise InputError("extend: give 'at' or 'lengths', not both")
         segs = np.asarray(segs, float)
         n = len(segs)
         if len(state) == 1 and n != 1:

@@ -6,6 +6,7 @@ import pytest
 from lfo.capture.trajectory import Demonstration, Step
 from lfo.evaluate.rules import RuleProgress, evaluate
 from lfo.sim2d import Sim2D, random_layouts
+from lfo.utils.errors import InputError
 
 BS = 0.1524
 STATIC = (0.0, 0.0, 0.0)
@@ -81,6 +82,8 @@ def test_rule_progress_incremental_equals_whole_sequence(action):
     p2, _ = m.extend(states.select(0), more)
     seq = np.concatenate([layout.blocks[None, None], segs[:1], more], 1)
     assert p2[0] == pytest.approx(m.score_poses(seq, 0)[0, -1])
+    with pytest.raises(InputError, match="not both"):  # as ProgressModel.extend
+        m.extend(state, segs, at=n - 1, lengths=n)
 
 
 def test_rule_progress_high_means_rule_passes():
