@@ -43,7 +43,7 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--action", default="around")
     ap.add_argument("--data", default=None)
     ap.add_argument("--no-train", action="store_true")
-    ap.add_argument("--features", default="both")
+    ap.add_argument("--features", default=None, help="feature set; default: tasks/train.yaml's (the deployed models')")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from lfo.models.datasets import split_by_demo
@@ -53,6 +53,8 @@ def main(argv: list[str]) -> dict:
     from omegaconf import OmegaConf
 
     cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
+    if args.features is None:
+        args.features = str(OmegaConf.load(REPO / "tasks" / "train.yaml")["features"])
     hyper, train_cfg, data_cfg = split_config(cfg)
     demos, source = _demos(args.data)
     out: dict = {"threads": args.threads, "data": source, "load_average": os.getloadavg()}
@@ -102,6 +104,6 @@ def main(argv: list[str]) -> dict:
         "median_ms": ms(times), "min_ms": round(1000 * min(times), 2), "target_ms": 50,
         "features_median_ms": ms(feature_times), "lstm_median_ms": ms(lstm_times),
         "dense_nn_lstm_median_ms": ms(dense_times), "dense_over_extend": round(statistics.median(dense_times) / statistics.median(times), 2),
-        "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "features": model.encoder.dim,
+        "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "feature_set": args.features, "features": model.encoder.dim,
     }
     return out
