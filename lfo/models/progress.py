@@ -89,28 +89,33 @@ class ProgressNet(nn.Module):
     def forward_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None, last_only: bool = False):
         """:meth:`forward` of ``x = rows[index]`` (rows (U, D), index (N, T)), through the gate table
         of :mod:`lfo.models.table_lstm` where it applies."""
-        return _forward_rows([self], rows, index, hc, last_only) or self(rows[torch.from_numpy(index)], hc, last_only)
+        return _forward_rows(self, [self], rows, index, hc, last_only)
 
     def rows_inputs(self, rows: torch.Tensor, index: np.ndarray, hc=None):
         """:meth:`inputs` for ``x = rows[index]``, as (distinct input rows, index, swept sum per frame or None)."""
         if self.sweep is None:
             return rows, index, None
-        turn = (rows[:, self.sweep[0]] - rows[:, self.sweep[1]]).numpy()[index]  # (N, T)
-        s0 = np.zeros(len(index)) if hc is None else hc[2].numpy()
-        s = s0[:, None] + np.cumsum(turn, axis=1, dtype=np.float64)
-        swept, which = np.unique(np.abs(s) / 8.0, return_inverse=True)
+        turns = rows[:, self.sweep[0]] - rows[:, self.sweep[1]]
+        s = self.swept(turns[torch.from_numpy(index)], hc)
+        swept, which = np.unique((s.abs() / 8.0).numpy(), return_inverse=True)
         pairs, index = np.unique(index * len(swept) + which.reshape(index.shape), return_inverse=True)
         base, extra = np.divmod(pairs, len(swept))
-        joined = torch.cat([rows[torch.from_numpy(base)], torch.from_numpy(swept[extra]).float()[:, None]], dim=1)
-        return joined, index.reshape(s.shape), torch.from_numpy(s).float()
+        joined = torch.cat([rows[torch.from_numpy(base)], torch.from_numpy(swept[extra])[:, None]], dim=1)
+        return joined, index.reshape(s.shape), s
 
     def inputs(self, x: torch.Tensor, hc=None) -> tuple[torch.Tensor, torch.Tensor | None]:
         """The LSTM's input (the features, plus the swept bearing if the net sums it) and that sum per frame."""
         if self.sweep is None:
             return x, None
-        s0 = hc[2] if hc is not None else x.new_zeros(x.shape[0])
-        s = s0[:, None] + torch.cumsum(x[..., self.sweep[0]] - x[..., self.sweep[1]], dim=1)
+        s = self.swept(x[..., self.sweep[0]] - x[..., self.sweep[1]], hc)
         return torch.cat([x, (s.abs() / 8.0)[..., None]], dim=-1), s
+
+    @staticmethod
+    def swept(turns: torch.Tensor, hc=None) -> torch.Tensor:
+        """The sectors swept so far (N, T): the state's sum (``hc[2]``, 0 without a state) plus the
+        running sum of each frame's cw - ccw change ``turns`` (N, T)."""
+        s0 = hc[2] if hc is not None else turns.new_zeros(turns.shape[0])
+        return s0[:, None] + torch.cumsum(turns, dim=1)
 
     def finish(self, y: torch.Tensor, hc: tuple, sweep: torch.Tensor | None, lengths: torch.Tensor | None,
                last_only: bool):
@@ -148,7 +153,7 @@ class ProgressEnsemble(nn.Module):
 
     def forward_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None, last_only: bool = False):
         """:meth:`forward` of ``x = rows[index]``; the members share one :class:`~lfo.models.table_lstm.Plan`."""
-        return _forward_rows(list(self.members), rows, index, hc, last_only) or self(rows[torch.from_numpy(index)], hc, last_only)
+        return _forward_rows(self, list(self.members), rows, index, hc, last_only)
 
 
 def _member_states(hc, k: int) -> list:
@@ -166,15 +171,16 @@ def _mean(outs: list) -> tuple:
     return torch.logit(p), (torch.cat([o[1][0] for o in outs], -1), torch.cat([o[1][1] for o in outs], -1), *rest)
 
 
-def _forward_rows(members: list["ProgressNet"], rows: torch.Tensor, index: np.ndarray, hc, last_only: bool):
-    """``forward`` of ``rows[index]`` for one net (``members`` = [net]) or an ensemble, through the gate
-    table; None where it does not apply."""
-    states = [None] * len(members) if hc is None else (_member_states(hc, len(members)) if len(members) > 1 else [hc])
-    inp, index, sweep = members[0].rows_inputs(rows, index, hc)
-    fast = table_lstm.run([m.lstm for m in members], inp, index, [None if s is None else s[:2] for s in states],
+def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tensor, index: np.ndarray, hc,
+                  last_only: bool):
+    """``net.forward(rows[index])`` for one net (``members`` = [net]) or an ensemble, through the gate
+    table where it applies, else through ``forward`` itself."""
+    states = _member_states(hc, len(members))
+    inp, inp_index, sweep = members[0].rows_inputs(rows, index, hc)
+    fast = table_lstm.run([m.lstm for m in members], inp, inp_index, [None if s is None else s[:2] for s in states],
                           outputs=not last_only)
     if fast is None:
-        return None
+        return net(rows[torch.from_numpy(index)], hc, last_only)
     outs = [m.finish(y if y is not None else h[0][:, None], (h, c), sweep, None, last_only=False)
             for m, (y, h, c) in zip(members, fast)]
     return outs[0] if len(members) == 1 else _mean(outs)
