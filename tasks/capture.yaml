@@ -7,4 +7,5 @@ markers: null      # glyph prototypes; null = the nearest markers.json beside/ab
 smooth: 3          # moving-average window in frames (0 = no smoothing)
 max_speed: 2.0     # m/s; faster single-frame jumps are rejected as flicker
 reroute: true      # refill gaps during which a block went round the other one, hidden behind it
+hold_next_take: true  # after a span, hold the scene at the take's end once the mover rests and then leaves (the next take)
 quiet: false       # no progress bar

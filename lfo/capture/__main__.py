@@ -1,8 +1,8 @@
-"""``python -m lfo.capture path=DIR_OR_FILE out=FILE [margin=15] [plot=DIR]``.
+"""``python -m lfo.capture path=DIR_OR_FILE out=FILE [margin=15] [plot=DIR] [hold_next_take=true]``.
 
 Captured ECAT sessions -> demonstrations on the table plane, written as one ``lfo.trajectory/1``
 list; prints a summary table (sessions, demonstrations per action, frames, faces dropped,
-frames filled, salience disagreements). Bad input: one line on stderr, exit 2, no output file.
+frames filled, frames held at a take's end, salience disagreements). Bad input: one line on stderr, exit 2, no output file.
 """
 
 from __future__ import annotations
@@ -23,14 +23,14 @@ from lfo.utils.errors import InputError
 def summary(result: CaptureResult) -> str:
     """The printed table: one row per session, then the totals."""
     head = ["session", "demos", *ACTIONS, "frames", "faces dropped", "faces rejected", "frames filled",
-            "flicker", "gaps rerouted", "salience disagree", "skipped"]
+            "flicker", "gaps rerouted", "frames held", "salience disagree", "skipped"]
     rows = []
     per = {r.session: Counter() for r in result.reports}
     for d in result.demos:
         per[d.source["session"]][d.action] += 1
     for r in result.reports:
         rows.append([r.session, r.demonstrations, *(per[r.session][a] for a in ACTIONS), r.frames, r.faces_dropped,
-                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.salience_disagreements, r.skipped])
+                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.frames_held, r.salience_disagreements, r.skipped])
     total = Counter(d.action for d in result.demos)
     rows.append([f"total ({len(result.reports)} sessions)", len(result.demos), *(total[a] for a in ACTIONS),
                  *(sum(row[i] for row in rows) for i in range(2 + len(ACTIONS), len(head)))])
@@ -61,7 +61,8 @@ def main(cfg: DictConfig) -> int:
                 pbar.update()
 
         result = load_captures(path, margin=margin, markers=cfg.markers, smooth=smooth, max_speed=max_speed,
-                               progress=progress, reroute=bool(cfg.get("reroute", True)))
+                               progress=progress, reroute=bool(cfg.get("reroute", True)),
+                               hold_next_take=bool(cfg.get("hold_next_take", True)))
     for r in result.reports:
         for note in r.notes:
             if "skipped" in note or "never seen" in note:

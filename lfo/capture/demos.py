@@ -3,7 +3,9 @@
 Per session: read (:mod:`lfo.capture.ecat`), fit the table frame (:mod:`~lfo.capture.table_frame`),
 project every block (:mod:`~lfo.capture.projection`), clean (:mod:`~lfo.capture.cleaning`),
 place the table square over the data, then cut each annotation span with ``margin`` frames
-before and after (progress targets are 0 outside the span).
+before and after (progress targets: 0 before the span, 1 after it). Where the margin after a
+span shows the next take (the mover has come to rest, then leaves), the scene is held at the
+take's end from there on (:mod:`~lfo.capture.margins`).
 
 The sentence names the mover ("Slide <subject> <prep> <object>"); it is used as given, and the
 *salience* check (does the subject move more than the object inside the span?) only flags and
@@ -26,6 +28,7 @@ from typing import Callable
 import numpy as np
 
 from lfo.actions import parse_sentence, sentence_for
+from lfo.capture import margins
 from lfo.capture.cleaning import CleaningParams, clean_blocks
 from lfo.capture.constants import BLOCK_SIZE, FPS
 from lfo.capture.ecat import EcatSession, find_sessions, read_session
@@ -49,6 +52,7 @@ class SessionReport:
     frames_filled: int = 0
     flicker_rejected: int = 0
     gaps_rerouted: int = 0  # gaps refilled round the other block (lfo.capture.occlusion)
+    frames_held: int = 0  # margin frames after a span showing the next take, held at the take's end (lfo.capture.margins)
     salience_disagreements: int = 0
     skipped: int = 0  # annotations skipped (warnings)
     notes: list[str] = field(default_factory=list)
@@ -126,7 +130,7 @@ def object_displacement(poses: np.ndarray, static: int, edge: int = 10) -> float
 
 def process_session(path: Path, margin: int = 15, prototypes: dict[str, list[np.ndarray]] | None = None,
                     projection: ProjectionParams = ProjectionParams(),
-                    cleaning: CleaningParams = CleaningParams(),
+                    cleaning: CleaningParams = CleaningParams(), hold_next_take: bool = True,
                     ) -> tuple[list[Demonstration], SessionReport, SessionCapture | None]:
     """Read, project, clean and cut one session (see the module docstring)."""
     session = read_session(path)
@@ -163,7 +167,7 @@ def process_session(path: Path, margin: int = 15, prototypes: dict[str, list[np.
     frame = placed
     demos = []
     for ann in session.annotations:
-        demo = _cut(ann, session, names, poses, frame, margin, report, key)
+        demo = _cut(ann, session, names, poses, frame, margin, report, key, hold_next_take)
         if demo is not None:
             demos.append(demo)
     report.demonstrations = len(demos)
@@ -181,7 +185,7 @@ def _place_table(frame: TableFrame, poses: np.ndarray, session: EcatSession) -> 
 
 
 def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: TableFrame, margin: int,
-         report: SessionReport, key: str) -> Demonstration | None:
+         report: SessionReport, key: str, hold_next_take: bool = True) -> Demonstration | None:
     where = f"annotation {ann.id} ({ann.text!r})"
     try:
         action, subj, obj = parse_sentence(ann.text, names)
@@ -201,6 +205,11 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
     a, b = max(0, start - margin), min(length - 1, end + margin)
     frames = poses[a:b + 1][:, pair].copy()
     frames[:, :, 2] = wrap_quarter(frames[:, :, 2])
+    held = None
+    if hold_next_take:
+        frames, held = margins.hold_next_take(frames, moving, end - a, BLOCK_SIZE, FPS)
+        if held is not None:
+            report.frames_held += len(frames) - held
     sal = salience(poses[start:end + 1][:, pair])
     if sal[moving] <= sal[1 - moving]:
         report.salience_disagreements += 1
@@ -211,14 +220,15 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
         start=frames[0].copy(), action=action, sentence=sentence_for(action, sel[moving], sel[1 - moving]),
         block_size=BLOCK_SIZE, table=tuple(float(v) for v in frame.extent), moving=moving, frames=frames,
         fps=FPS, source={"session": key, "annotation": ann.id, "span": [int(ann.start), int(ann.end)],
-                         "frame0": int(a), "text": ann.text},
+                         "frame0": int(a), "text": ann.text, **({} if held is None else {"held_from": int(a + held)})},
         names=sel,
     )
 
 
 def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.PathLike | None = None,
                   smooth: int = CleaningParams.smooth, max_speed: float = CleaningParams.max_speed,
-                  progress: Callable | None = None, reroute: bool = CleaningParams.reroute, **opts) -> CaptureResult:
+                  progress: Callable | None = None, reroute: bool = CleaningParams.reroute, hold_next_take: bool = True,
+                  **opts) -> CaptureResult:
     """Every session under ``path`` -> demonstrations in the table frame.
 
     Args:
@@ -231,6 +241,8 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
         progress: optional wrapper for the session iterator (e.g. ``tqdm``).
         reroute: refill gaps during which a block went round the other one hidden behind it
             (:mod:`lfo.capture.occlusion`).
+        hold_next_take: in the margin after a span, hold the scene at the take's end once the
+            mover has come to rest and then left (the next take's start; :mod:`lfo.capture.margins`).
         **opts: ``ProjectionParams`` fields (``max_code_errors``, ``outlier_distance``, ...).
 
     Returns:
@@ -252,7 +264,7 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
     cleaning = CleaningParams(max_speed=float(max_speed), smooth=int(smooth), reroute=bool(reroute))
     result = CaptureResult([], [])
     for p in (progress(sessions) if progress else sessions):
-        demos, report, cap = process_session(p, margin, prototypes, projection, cleaning)
+        demos, report, cap = process_session(p, margin, prototypes, projection, cleaning, bool(hold_next_take))
         if prototypes is None:
             report.notes.append("no markers.json found: glyph codes not checked")
         result.demos += demos
