@@ -1,6 +1,6 @@
 """What the policy-gradient agents share: small torch MLPs, the env they train in, acting.
 
-The policies act in ``lfo/Slide2D-v0`` exactly as any user's agent would (continuous Box or
+The policies act in ``lfo/Slide2D-v1`` exactly as any user's agent would (continuous Box or
 discrete grid actions) and take its reward (the progress gain). After training, ``perform``
 runs the policy's most likely action each step.
 """
@@ -17,7 +17,7 @@ from torch import nn
 from tqdm import tqdm
 
 from lfo.agents.base import Agent
-from lfo.envs.slide2d_v0 import Slide2DEnv
+from lfo.envs.slide2d_v1 import Slide2DEnv
 
 
 def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:

@@ -1,6 +1,6 @@
 """REINFORCE with a learned baseline: Gaussian policy (continuous) or categorical (discrete).
 
-Per update: sample ``batch`` episodes in ``lfo/Slide2D-v0``, compute each step's discounted
+Per update: sample ``batch`` episodes in ``lfo/Slide2D-v1``, compute each step's discounted
 return-to-go ``G_t``, and take one Adam step on
 
     loss = -mean(log pi(a_t | s_t) * (G_t - V(s_t))) + 0.5 * mean((V(s_t) - G_t)^2)

@@ -59,10 +59,15 @@ Terminated when progress ``>= threshold``. Truncation after ``max_episode_steps`
 | ``fps`` | ``FPS`` (30) | frame rate of the frames the progress model scores |
 | ``table``, ``block_size`` | the real table and cube | geometry |
 | ``render_mode`` | ``None`` | ``"rgb_array"`` for top-down frames |
+| ``settle`` | ``0`` | frames of rest after the start and after each move before progress is read (``lfo/Slide2D-v1``: 6) |
 
 ## Version history
 
-- v0: first version.
+- v0: first version. Progress is read at a move's last frame, and at the start on one frame.
+  A learned model's one-frame output is not a state it was trained on (0.24-0.33 on random
+  layouts, against 0.00-0.02 after six frames of rest), so the first move's reward is off by that.
+- v1 (:mod:`lfo.envs.slide2d_v1`): progress read after ``settle`` = 6 frames of rest, as the search
+  agents read their moves.
 """
 
 from __future__ import annotations
@@ -95,7 +100,7 @@ class Slide2DEnv(gym.Env):
                  discrete: bool = False, layouts: str | os.PathLike | ConfigSet | None = None,
                  threshold: float = 0.95, refused_penalty: float = 0.02, speed: float | None = None,
                  table: tuple[float, float, float, float] = TABLE_EXTENT, block_size: float = BLOCK_SIZE,
-                 render_mode: str | None = None, fps: float = FPS):
+                 render_mode: str | None = None, fps: float = FPS, settle: int = 0):
         if model_dir is not None:
             from lfo.models.progress import ProgressModel
 
@@ -113,6 +118,9 @@ class Slide2DEnv(gym.Env):
         self.grid = QualitativeGrid(block_size=float(block_size))
         self.threshold = float(threshold)
         self.refused_penalty = float(refused_penalty)
+        self.settle = int(settle)
+        if self.settle < 0:
+            raise ValueError(f"settle={settle}: expected frames >= 0")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
@@ -188,7 +196,7 @@ class Slide2DEnv(gym.Env):
         self.moving = int(layout.moving)
         self.steps = []
         self._state = self.progress_model.begin(self.poses[None], self.moving)
-        self._progress = float(np.asarray(self._state.progress).reshape(-1)[0])
+        self._progress = self._read(self._state.progress)
         return self._obs(), self._info()
 
     def step(self, action):
@@ -202,10 +210,20 @@ class Slide2DEnv(gym.Env):
             segs, n = self.sim.move_frames(self.poses, self.moving, target[None])
             frames = int(n[0])
             prog, state = self.progress_model.extend(self._state, segs)
-            self._state, self._progress = state, float(prog[0])
             self.poses = segs[0, -1].copy()
             self.poses[self.moving] = target
+            self._state = state
+            self._progress = self._read(prog)
         return self._outcome(before, bool(ok), target, frames)
+
+    def _read(self, progress) -> float:
+        """The progress the env reports now: ``progress`` (at the last frame scored), or with
+        ``settle`` > 0 the value after that many frames of rest at the current poses, read from a
+        copy of the state (the episode goes on from the move's own last frame)."""
+        if self.settle <= 0:
+            return float(np.asarray(progress).reshape(-1)[0])
+        rest = np.repeat(np.asarray(self.poses, float)[None, None], self.settle, axis=1)
+        return float(np.asarray(self.progress_model.extend(self._state, rest)[0]).reshape(-1)[0])
 
     def _outcome(self, before: float, ok: bool, to, frames: int, ended: bool = False, **info):
         """Record the step (``to`` = where the block went, or the refused target) and return

@@ -35,12 +35,14 @@ Terminated when progress ``>= threshold`` or a cube left the table top (fell or 
 ## Arguments
 
 Those of ``lfo/Slide2D-v0`` (``action``, ``progress``, ``model_dir``, ``discrete``, ``layouts``,
-``threshold``, ``refused_penalty``, ``speed``, ``table``, ``block_size``), and ``render_mode``
-``"rgb_array"``: 640 x 480 frames from the Kinect's colour camera.
+``threshold``, ``refused_penalty``, ``speed``, ``table``, ``block_size``, ``settle``), and
+``render_mode`` ``"rgb_array"``: 640 x 480 frames from the Kinect's colour camera.
 
 ## Version history
 
-- v0: first version.
+- v0: first version (progress read at a move's last frame and at the start on one frame, as
+  ``lfo/Slide2D-v0``).
+- v1 (:mod:`lfo.envs.slide3d_v1`): progress read after 6 frames of rest, as ``lfo/Slide2D-v1``.
 """
 
 from __future__ import annotations
@@ -92,7 +94,8 @@ class Slide3DEnv(Slide2DEnv):
             seg = np.asarray(self._frames[first:] or [self.poses])
             frames = len(seg)
             prog, state = self.progress_model.extend(self._state, seg[None])
-            self._state, self._progress = state, float(np.asarray(prog).reshape(-1)[0])
+            self._state = state
+            self._progress = self._read(prog)
             reached = self.poses[self.moving].copy()
             pushed = float(np.hypot(*(self.poses[1 - self.moving, :2] - static_before[:2])))
         fallen = any(abs(self.scene.block_height(b) - self.sim.block_size / 2) > 0.02 for b in range(2))

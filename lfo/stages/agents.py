@@ -1,7 +1,7 @@
 """The agents stage of ``lfo.train``: every agent performs fixed-seed layouts; report, plots, clips.
 
 ``run_agents_stage(action, progress_model, cfg, out_dir, seed)`` trains the policy-gradient
-agents on ``lfo/Slide2D-v0`` with the progress model's reward, lets every agent perform the same
+agents on ``lfo/Slide2D-v1`` with the progress model's reward, lets every agent perform the same
 30 random layouts (from a seed stream no training ever draws from), grades each demonstration
 with the rule-based evaluator and the progress model, times it, and writes into ``out_dir``:
 ``report.json``, ``report.md``, ``plots/*.png``, ``trajectories/<agent>.json``,

@@ -7,20 +7,20 @@ from gymnasium.utils.env_checker import check_env
 
 import lfo.envs  # noqa: F401  (registers the ids)
 from lfo.capture.configs import ConfigSet, Layout, save_configs
-from lfo.envs.slide2d_v0 import Slide2DEnv
+from lfo.envs.slide2d_v1 import Slide2DEnv
 from lfo.evaluate.rules import RuleProgress
 
 
 @pytest.mark.parametrize("discrete", [False, True])
 def test_passes_env_checker_without_warnings(discrete):
-    env = gym.make("lfo/Slide2D-v0", action="around", discrete=discrete, render_mode="rgb_array")
+    env = gym.make("lfo/Slide2D-v1", action="around", discrete=discrete, render_mode="rgb_array")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env.unwrapped, skip_render_check=False)
 
 
 def _run(seed, discrete=False, n=8):
-    env = gym.make("lfo/Slide2D-v0", action="past", discrete=discrete)
+    env = gym.make("lfo/Slide2D-v1", action="past", discrete=discrete)
     obs, _ = env.reset(seed=seed)
     env.action_space.seed(seed)
     out = [obs]
@@ -57,7 +57,7 @@ def test_reward_is_progress_gain_and_terms_in_info():
 
 
 def test_terminates_at_threshold_and_truncates_by_time_limit():
-    env = gym.make("lfo/Slide2D-v0", action="closer", threshold=0.5)
+    env = gym.make("lfo/Slide2D-v1", action="closer", threshold=0.5)
     layout = Layout(np.array([[-0.4, 0.0, 0.0], [0.3, 0.0, 0.0]]), 0)
     env.reset(seed=0, options={"layout": layout})
     *_, term, trunc, info = env.step(env.unwrapped.action_of(np.array([0.1, 0.0, 0.0])))
@@ -82,14 +82,14 @@ def test_reset_from_configs_file(tmp_path):
 
 
 def test_render_rgb_array():
-    env = gym.make("lfo/Slide2D-v0", render_mode="rgb_array")
+    env = gym.make("lfo/Slide2D-v1", render_mode="rgb_array")
     env.reset(seed=0)
     img = env.render()
     assert img.dtype == np.uint8 and img.shape[2] == 3 and img.std() > 10
 
 
 def test_vector_env():
-    envs = gym.vector.SyncVectorEnv([lambda: gym.make("lfo/Slide2D-v0", action="around") for _ in range(3)])
+    envs = gym.vector.SyncVectorEnv([lambda: gym.make("lfo/Slide2D-v1", action="around") for _ in range(3)])
     obs, _ = envs.reset(seed=[0, 1, 2])
     assert obs.shape == (3, 16)
     obs, r, term, trunc, info = envs.step(envs.action_space.sample())
@@ -106,9 +106,9 @@ def test_sb3_ppo_trains_with_no_adapter():
     import torch
 
     torch.set_num_threads(1)
-    env = gym.make("lfo/Slide2D-v0", action="closer", discrete=True, max_episode_steps=5)
+    env = gym.make("lfo/Slide2D-v1", action="closer", discrete=True, max_episode_steps=5)
     model = PPO("MlpPolicy", env, n_steps=256, batch_size=64, n_epochs=4, learning_rate=3e-3, seed=0, verbose=0)
-    eval_env = Monitor(gym.make("lfo/Slide2D-v0", action="closer", discrete=True, max_episode_steps=5))
+    eval_env = Monitor(gym.make("lfo/Slide2D-v1", action="closer", discrete=True, max_episode_steps=5))
     eval_env.reset(seed=123)
     before, _ = evaluate_policy(model, eval_env, n_eval_episodes=20, deterministic=True)
     model.learn(total_timesteps=3072)

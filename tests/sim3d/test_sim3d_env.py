@@ -1,4 +1,4 @@
-"""lfo/Slide3D-v0 passes check_env, is deterministic for a seed, and agrees with 2-D plans."""
+"""lfo/Slide3D-v1 passes check_env, is deterministic for a seed, and agrees with 2-D plans."""
 
 from __future__ import annotations
 
@@ -20,16 +20,16 @@ from lfo.sim3d.scene import Scene
 
 
 def test_check_env_without_warnings():
-    env = gym.make("lfo/Slide3D-v0", action="around")
+    env = gym.make("lfo/Slide3D-v1", action="around")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env.unwrapped, skip_render_check=True)
-    assert env.action_space == gym.make("lfo/Slide2D-v0").action_space
-    assert env.observation_space == gym.make("lfo/Slide2D-v0").observation_space
+    assert env.action_space == gym.make("lfo/Slide2D-v1").action_space
+    assert env.observation_space == gym.make("lfo/Slide2D-v1").observation_space
 
 
 def _rollout(seed: int) -> tuple[list, list]:
-    env = gym.make("lfo/Slide3D-v0", action="past")
+    env = gym.make("lfo/Slide3D-v1", action="past")
     env.action_space.seed(seed)
     obs, _ = env.reset(seed=seed)
     observations, rewards = [obs], []
@@ -49,7 +49,7 @@ def test_seeded_runs_deterministic():
 
 
 def test_step_records_reached_pose_and_off_table_refused():
-    env = gym.make("lfo/Slide3D-v0", action="closer").unwrapped
+    env = gym.make("lfo/Slide3D-v1", action="closer").unwrapped
     env.reset(seed=0)
     target = np.array([0.1, -0.2, 0.2])
     if np.hypot(*(env.poses[1, :2] - target[:2])) < 0.25:
@@ -78,3 +78,25 @@ def test_2d_plan_executed_in_3d_agrees(action):
         assert abs(math.degrees(wrap_quarter(p2[2] - p3[2]))) < 3
         assert abs(evaluate(demo2, action) - evaluate(demo3, action)) <= 0.5
         assert all(s3.to[:2] == pytest.approx(s2.to[:2], abs=0.01) for s2, s3 in zip(demo2.steps, demo3.steps))
+
+
+def test_v1_reads_progress_after_rest_on_the_physics_poses():
+    """Slide3D-v1 reads a move's progress as Slide2D-v1 does: settle frames at the poses physics left."""
+    import torch
+
+    from lfo.envs.slide2d_v1 import SETTLE
+    from lfo.models.encoding import FeatureEncoder
+    from lfo.models.progress import ProgressModel, build_net
+
+    torch.manual_seed(0)
+    enc = FeatureEncoder("qual")
+    model = ProgressModel(build_net(enc, {"hidden": 16, "layers": 1, "sweep": False, "ensemble": 1}), enc, "closer")
+    env = gym.make("lfo/Slide3D-v1", progress=model).unwrapped
+    assert env.settle == SETTLE
+    env.reset(seed=0)
+    before = env._state
+    _, reward, _, _, info = env.step(env.action_of(np.array([0.0, 0.0, 0.0])))
+    assert info["ok"]
+    rest = np.repeat(env.poses[None, None], SETTLE, axis=1)
+    assert info["progress"] == pytest.approx(float(model.extend(env._state, rest)[0][0]), abs=1e-6)
+    assert env._state is not before
