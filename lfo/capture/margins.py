@@ -5,13 +5,14 @@ an annotation span (the margin, 15 by default) often show the start of the next 
 slides back to where the next performance begins. Read as part of this demonstration, that
 motion undoes the action -- a "next to" that ends beside the other cube and then leaves it ends
 1.3 block sizes away -- and the progress model was trained and measured on it (in 16 of the
-110 real captures the mover leaves its end pose within the margin; 111 frames in all).
+110 real captures the mover leaves its end pose within the margin; 101 frames in all).
 
 :func:`hold_next_take` keeps the end of the take and what belongs to it, and holds the scene
 after it: from the span's end it follows the mover until it first comes to rest (slower than
 ``rest_speed``; a slide that runs on past the annotated end is kept, the annotations often end
 a few frames early), and from the first frame at which the mover is then more than ``radius``
-from that rest pose on, every frame repeats the last one before it. The demonstration keeps its
+from that rest pose, having moved at ``rest_speed`` or faster again (a slow drift is not a new
+take), every frame repeats the last one before it. The demonstration keeps its
 length and its rest frames (the progress model reads a performance's result after it has come
 to rest, as the agents' moves are read after :data:`lfo.agents.scoring.SETTLE` frames); the
 frames held are counted in the session report and marked in ``source["held_from"]``.
@@ -45,7 +46,10 @@ def next_take_start(frames: np.ndarray, moving: int, end: int, block_size: float
     if not len(slow):
         return None  # still moving at the end of the margin: nothing to tell apart
     rest = end + int(slow[0])
-    away = np.nonzero(np.linalg.norm(xy[rest:] - xy[rest], axis=1) > radius * block_size)[0]
+    far = np.linalg.norm(xy[rest:] - xy[rest], axis=1) > radius * block_size
+    # the next take moves at slide speed again; a slow drift away from the rest pose is not one
+    moved_fast = np.r_[False, np.maximum.accumulate(speed[rest:-1] >= rest_speed)]
+    away = np.nonzero(far & moved_fast)[0]
     return rest + int(away[0]) if len(away) else None
 
 

@@ -50,6 +50,18 @@ def test_a_slide_that_runs_past_the_span_is_kept():
     assert k is None and held is f
 
 
+def test_a_slow_drift_after_the_span_is_not_a_new_take():
+    # the slide tails off at 0.8 block sizes a second for 15 frames: 0.4 block sizes, all under REST_SPEED
+    drift = 0.8 * BS / FPS
+    x = [0.0] * 10 + slide(0.0, 0.6, 30) + [0.6 + drift * (i + 1) for i in range(15)]
+    f = take(x)
+    assert next_take_start(f, 0, 39, BS, FPS) is None
+    # the same drift, then a real move off: held where the mover leaves at slide speed
+    g = take(x + slide(x[-1], x[-1] - 0.3, 8))
+    k = next_take_start(g, 0, 39, BS, FPS)
+    assert k is not None and k >= 55
+
+
 def test_never_at_rest_or_jitter_only_is_not_held():
     moving = take([0.0] * 10 + slide(0.0, 0.9, 40))
     assert next_take_start(moving, 0, 30, BS, FPS) is None  # still sliding at the margin's end
