@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Qualitative vs quantitative vs both: the same held-out metrics for each feature set.
 
-``python scripts/feature_sets.py [--data DIR] [--out DIR] [--seed 0] [--sets qual,quant,both]``
+``python scripts/feature_sets.py [--data DIR] [--out DIR] [--seed 0] [--sets qual,quant,both] [--as-cut]``
 
 For each feature set it runs the models stage (:func:`lfo.stages.models.run_models_stage`)
 with ``all_actions`` (five progress models + the classifier) on the real captures
@@ -9,6 +9,8 @@ with ``all_actions`` (five progress models + the classifier) on the real capture
 markdown table: per action the median Spearman rho, the fraction of own-action demos with
 final progress >= 0.8, ROC AUC vs other actions and vs time-reversed demos, then classifier
 accuracy and training time. Also writes ``<out>/feature_sets.json`` and ``<out>/feature_sets.md``.
+``--as-cut`` reads the captures without holding the next take in the margin after each span
+(``load_captures(..., hold_next_take=False)``: the figures before that fix).
 """
 
 from __future__ import annotations
@@ -43,13 +45,14 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--sets", default="qual,quant,both")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--as-cut", action="store_true", help="do not hold the next take after each span")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from lfo.capture.demos import load_captures
     from lfo.stages.models import run_models_stage
     from lfo.utils import atomic
 
-    demos = load_captures(args.data, margin=15).demos
+    demos = load_captures(args.data, margin=15, hold_next_take=not args.as_cut).demos
     cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
     cfg.update({"all_actions": True, "plots": False})
     out = Path(args.out)

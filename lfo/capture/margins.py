@@ -4,7 +4,7 @@ A session is one person performing the action about 20 times in a row, so the fr
 an annotation span (the margin, 15 by default) often show the start of the next take: the mover
 slides back to where the next performance begins. Read as part of this demonstration, that
 motion undoes the action -- a "next to" that ends beside the other cube and then leaves it ends
-1.3 block sizes away -- and the progress model was trained and measured on it (in 16 of the
+1.3 block sizes away -- and the progress model was trained and measured on it (in 15 of the
 110 real captures the mover leaves its end pose within the margin; 101 frames in all).
 
 :func:`hold_next_take` keeps the end of the take and what belongs to it, and holds the scene
