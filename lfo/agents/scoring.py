@@ -15,18 +15,20 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lfo.envs.slide2d_v1 import SETTLE
+
 if TYPE_CHECKING:
     from lfo.agents.base import Episode
 
-#: Frames of rest after a candidate move before the search agents read its progress (0.2 s at
-#: 30 fps). Why a rest at all: at a move's last frame the block is still sliding, and the learned
-#: progress of a block in motion is less reliable than once it has stopped (scored on its own
-#: frames, look-ahead "closer" fell from 0.80 to 0.42 on one split). Why the same for every
-#: candidate: padding each batch to its longest move gave short moves a long rest and the longest
-#: none, so scores depended on what else was in the batch. 6 and 12 frames were compared over 6
-#: trainings on the real captures (docs/agents.md, "How candidate moves are scored"); 6 was as
-#: good and faster.
-SETTLE = 6
+# SETTLE (from lfo/Slide2D-v1, which reads its moves the same way; 6):
+# frames of rest after a candidate move before the search agents read its progress (0.2 s at
+# 30 fps). Why a rest at all: at a move's last frame the block is still sliding, and the learned
+# progress of a block in motion is less reliable than once it has stopped (scored on its own
+# frames, look-ahead "closer" fell from 0.80 to 0.42 on one split). Why the same for every
+# candidate: padding each batch to its longest move gave short moves a long rest and the longest
+# none, so scores depended on what else was in the batch. 6 and 12 frames were compared over 6
+# trainings on the real captures (docs/agents.md, "How candidate moves are scored"); 6 was as
+# good and faster.
 
 #: Fixed costs of one batched scoring call and of one frame of it, in units of one sequence-frame
 #: (measured for the default 3 x 64 LSTM ensemble on 2-core x86: ~0.6 ms a call, ~25 us a frame,

@@ -21,7 +21,9 @@ from __future__ import annotations
 
 from lfo.envs.slide2d_v0 import Slide2DEnv as Slide2DEnvV0
 
-#: Frames of rest after the start and after each move before progress is read.
+#: Frames of rest after the start and after each move before progress is read; the search agents
+#: read their candidate moves after the same rest (:mod:`lfo.agents.scoring` takes it from here
+#: and says why 6).
 SETTLE = 6
 
 
