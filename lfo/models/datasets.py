@@ -38,6 +38,13 @@ Negatives, so that a trajectory that does not perform the action never reaches h
   closer/away a performance stopped at 80% is geometrically a complete, shorter performance,
   and teaching it to end at 0.8 only pulls every real ending below 0.8.
 
+Rest at the end (``rest_extra``, :data:`REST_EXTRA` = 60 frames): every other sequence, positive
+or negative, is also held still for a random 0-60 more frames at its end (target and weights
+held), as the stopped copies are. Why: otherwise only the stopped copies rest for long, so a
+long rest itself meant "not finished", and the networks learnt to let a completed performance's
+progress sag while it rests (over split seeds 0-5, ``qual``: "final >= 0.8" for away 0.67 ->
+0.83, closer 0.75 -> 0.81; AUC vs other up or equal for every action).
+
 Augmentations of own-action demonstrations (target follows the frames they came from):
 ``warp<f>`` (resampled in time by factor f, as a faster or slower performer) and ``sparse``
 (key poses every 8-25 frames turned into straight agent-style steps and re-interpolated with
@@ -217,6 +224,9 @@ def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed
     return dense, src
 
 
+#: Most rest frames added at the end of a stopped copy, and (``rest_extra``) of every other sequence.
+REST_EXTRA = 60
+
 #: Default loss weight of the completed frames of positives (:func:`end_weights`). 2 raised the
 #: held-out "final >= 0.8" fraction (mean over actions and split seeds 0-2, qual) from 0.77 to
 #: 0.80 and AUC vs others from 0.947 to 0.953; 3 made one closer model collapse (rho 0.20).
@@ -287,7 +297,9 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
     positives, :func:`end_weights`), ``scale`` (scaled copies per demonstration, 0) and
     ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`),
-    ``departures`` (actions whose demonstrations from the closest approach on are negatives, []).
+    ``departures`` (actions whose demonstrations from the closest approach on are negatives, []),
+    ``rest_extra`` (most rest frames added at the end of every sequence but the stopped copies,
+    :data:`REST_EXTRA`; 0 = none).
     """
     out: list[Sequence] = []
     lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
@@ -327,7 +339,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             if s1 - s0 < 4:
                 break
             k = int(rng.integers(s0 + 0.15 * (s1 - s0), s0 + float(cfg.get("stopped_max", 0.6)) * (s1 - s0) + 1))
-            extra = int(rng.integers(0, 60))
+            extra = int(rng.integers(0, REST_EXTRA))
             held = np.concatenate([poses[: k + 1], np.repeat(poses[k : k + 1], n - k - 1 + extra, axis=0)])
             tgt = np.concatenate([target[: k + 1], np.full(len(held) - k - 1, target[k], np.float32)])
             out.append(Sequence(held, d.moving, tgt, "stopped", i))
@@ -348,7 +360,20 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
             out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
+    rest = int(cfg.get("rest_extra", REST_EXTRA))
+    if rest > 0:  # the stopped copies have rested already
+        out = [s if s.kind == "stopped" else rested(s, int(rng.integers(0, rest + 1))) for s in out]
     return out
+
+
+def rested(seq: Sequence, extra: int) -> Sequence:
+    """``seq`` held still for ``extra`` more frames at its end; target and frame weight held too."""
+    if extra <= 0:
+        return seq
+    poses = np.concatenate([seq.poses, np.repeat(seq.poses[-1:], extra, axis=0)])
+    target = np.concatenate([seq.target, np.full(extra, seq.target[-1], np.float32)])
+    fw = None if seq.frame_weight is None else np.concatenate([seq.frame_weight, np.full(extra, seq.frame_weight[-1], np.float32)])
+    return replace(seq, poses=poses, target=target, frame_weight=fw)
 
 
 def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, cfg: dict) -> list[Sequence]:

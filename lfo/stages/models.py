@@ -40,7 +40,7 @@ TARGETS = {"spearman_median": 0.9, "final_ge_0.8_fraction": 0.9, "auc_other": 0.
 _TRAIN_KEYS = ("lr", "weight_decay", "batch_size", "max_epochs", "patience", "min_delta", "monitor", "max_seconds",
                "grad_clip", "batches_per_epoch", "lr_drops", "lr_factor")
 _DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", "wrong_direction", "other", "other_weight", "other_floor", "none",
-              "end_weight", "scale", "scale_range", "scale_actions", "departures")
+              "end_weight", "rest_extra", "scale", "scale_range", "scale_actions", "departures")
 #: ``classifier_<key>`` in the config -> the classifier's hyper-parameter ``<key>``.
 _CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 

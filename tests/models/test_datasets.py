@@ -63,7 +63,7 @@ def test_departures_of_past_start_at_the_closest_approach_and_are_negatives():
     demos = [d for d in make_demos(2, seed=2) if d.action == "past"]
     plain = progress_sequences(demos, "past", np.random.default_rng(0), {})
     assert not any(s.kind == "departure" for s in plain)
-    seqs = progress_sequences(demos, "past", np.random.default_rng(0), {"departures": ["past"]})
+    seqs = progress_sequences(demos, "past", np.random.default_rng(0), {"departures": ["past"], "rest_extra": 0})
     dep = [s for s in seqs if s.kind == "departure"]
     back = [s for s in seqs if s.kind == "turned_back"]
     assert len(dep) == len(back) == len(demos)
@@ -170,3 +170,26 @@ def test_end_weight_weighs_the_completed_frames_of_positives_only():
             assert s.frame_weight.max() == 3.0 and np.all(s.frame_weight[s.target < 1] == 1)
         if s.kind in ("reversed", "wrong_direction", "stopped"):
             assert s.frame_weight is None
+
+
+def test_every_sequence_rests_at_its_end_as_long_as_the_stopped_copies_do():
+    from lfo.models.datasets import REST_EXTRA, rested
+
+    demos = make_demos(3, seed=4)
+    plain = progress_sequences(demos, "away", np.random.default_rng(0), {"rest_extra": 0})
+    seqs = progress_sequences(demos, "away", np.random.default_rng(0), {})
+    n = {i: len(d.poses()) for i, d in enumerate(demos)}
+    assert all(len(s.poses) == n[s.demo] for s in plain if s.kind in ("own", "other", "wrong_direction"))
+    extras = []
+    for s in seqs:
+        if s.kind in ("own", "other", "wrong_direction"):
+            k = len(s.poses) - n[s.demo]
+            assert 0 <= k <= REST_EXTRA and len(s.target) == len(s.poses)
+            if k:  # held still at the last pose, the target and the frame weight held too
+                assert np.all(s.poses[-k:] == s.poses[-k - 1]) and np.all(s.target[-k:] == s.target[-k - 1])
+                if s.frame_weight is not None:
+                    assert len(s.frame_weight) == len(s.poses) and np.all(s.frame_weight[-k:] == s.frame_weight[-k - 1])
+            extras.append(k)
+    assert len(set(extras)) > 3  # random lengths, not one fixed padding
+    own = next(s for s in seqs if s.kind == "own")
+    assert rested(own, 0) is own
