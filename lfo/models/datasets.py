@@ -38,8 +38,9 @@ Negatives, so that a trajectory that does not perform the action never reaches h
   closer/away a performance stopped at 80% is geometrically a complete, shorter performance,
   and teaching it to end at 0.8 only pulls every real ending below 0.8.
 
-Rest at the end (``rest_extra``, :data:`REST_EXTRA` = 60 frames): every other sequence, positive
-or negative, is also held still for a random 0-60 more frames at its end (target and weights
+Rest at the end (``rest_extra``, :data:`REST_EXTRA` = 60 frames, for the models of
+``rest_actions``, :data:`REST_ACTIONS`: all but around): every other sequence, positive or
+negative, is also held still for a random 0-60 more frames at its end (target and weights
 held), as the stopped copies are. Why: otherwise only the stopped copies rest for long, so a
 long rest itself meant "not finished", and the networks learnt to let a completed performance's
 progress sag while it rests (over split seeds 0-5, ``qual``: "final >= 0.8" for away 0.67 ->
@@ -227,6 +228,11 @@ def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed
 #: Most rest frames added at the end of a stopped copy, and (``rest_extra``) of every other sequence.
 REST_EXTRA = 60
 
+#: Actions whose models get the rest at the end (``rest_actions``). Not around: its held-out
+#: figures were the same with and without, but the search agents did worse with its rested
+#: model (look-ahead 0.95 -> 0.80 on split 1; docs/models.md).
+REST_ACTIONS: tuple[str, ...] = ("closer", "away", "next_to", "past")
+
 #: Default loss weight of the completed frames of positives (:func:`end_weights`). 2 raised the
 #: held-out "final >= 0.8" fraction (mean over actions and split seeds 0-2, qual) from 0.77 to
 #: 0.80 and AUC vs others from 0.947 to 0.953; 3 made one closer model collapse (rho 0.20).
@@ -299,7 +305,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`),
     ``departures`` (actions whose demonstrations from the closest approach on are negatives, []),
     ``rest_extra`` (most rest frames added at the end of every sequence but the stopped copies,
-    :data:`REST_EXTRA`; 0 = none).
+    :data:`REST_EXTRA`; 0 = none) for the models of ``rest_actions`` (:data:`REST_ACTIONS`).
     """
     out: list[Sequence] = []
     lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
@@ -360,7 +366,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
             out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
-    rest = int(cfg.get("rest_extra", REST_EXTRA))
+    rest = int(cfg.get("rest_extra", REST_EXTRA)) if action in set(cfg.get("rest_actions", REST_ACTIONS)) else 0
     if rest > 0:  # the stopped copies have rested already
         out = [s if s.kind == "stopped" else rested(s, int(rng.integers(0, rest + 1))) for s in out]
     return out

@@ -40,7 +40,7 @@ TARGETS = {"spearman_median": 0.9, "final_ge_0.8_fraction": 0.9, "auc_other": 0.
 _TRAIN_KEYS = ("lr", "weight_decay", "batch_size", "max_epochs", "patience", "min_delta", "monitor", "max_seconds",
                "grad_clip", "batches_per_epoch", "lr_drops", "lr_factor")
 _DATA_KEYS = ("rigid", "warps", "sparse", "stopped", "stopped_max", "reversed", "wrong_direction", "other", "other_weight", "other_floor", "none",
-              "end_weight", "rest_extra", "scale", "scale_range", "scale_actions", "departures")
+              "end_weight", "rest_extra", "rest_actions", "scale", "scale_range", "scale_actions", "departures")
 #: ``classifier_<key>`` in the config -> the classifier's hyper-parameter ``<key>``.
 _CLASSIFIER_KEYS = ("pool", "label_smoothing", "ensemble")
 
@@ -59,7 +59,7 @@ def split_config(cfg_model: dict) -> tuple[dict, dict, dict]:
     cfg = dict(cfg_model or {})
     hyper = {k: cfg[k] for k in ("hidden", "layers", "sweep", "ensemble") if k in cfg}
     train_cfg = {k: cfg[k] for k in _TRAIN_KEYS if k in cfg}
-    data_cfg = {k: (list(cfg[k]) if k in ("warps", "scale_range", "scale_actions", "departures") else cfg[k]) for k in _DATA_KEYS if k in cfg}
+    data_cfg = {k: (list(cfg[k]) if k in ("warps", "scale_range", "scale_actions", "rest_actions", "departures") else cfg[k]) for k in _DATA_KEYS if k in cfg}
     return hyper, train_cfg, data_cfg
 
 

@@ -193,3 +193,8 @@ def test_every_sequence_rests_at_its_end_as_long_as_the_stopped_copies_do():
     assert len(set(extras)) > 3  # random lengths, not one fixed padding
     own = next(s for s in seqs if s.kind == "own")
     assert rested(own, 0) is own
+    # Only the models of rest_actions: around's sequences keep their lengths by default.
+    around = progress_sequences(demos, "around", np.random.default_rng(0), {})
+    assert all(len(s.poses) == n[s.demo] for s in around if s.kind in ("own", "other", "wrong_direction"))
+    forced = progress_sequences(demos, "around", np.random.default_rng(0), {"rest_actions": ["around"]})
+    assert any(len(s.poses) > n[s.demo] for s in forced if s.kind == "own")
