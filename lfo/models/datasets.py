@@ -72,7 +72,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from lfo.actions import ACTIONS
+from lfo.actions import ACTIONS, parse_action
 from lfo.capture.trajectory import Demonstration, Step
 from lfo.utils.errors import InputError
 
@@ -230,7 +230,7 @@ REST_EXTRA = 60
 
 #: Actions whose models get the rest at the end (``rest_actions``). Not around: its held-out
 #: figures were the same with and without, but the search agents did worse with its rested
-#: model (look-ahead 0.95 -> 0.80 on split 1; docs/models.md).
+#: model (look-ahead 0.92 -> 0.83 over split seeds 0-2; docs/agents.md).
 REST_ACTIONS: tuple[str, ...] = ("closer", "away", "next_to", "past")
 
 #: Default loss weight of the completed frames of positives (:func:`end_weights`). 2 raised the
@@ -366,7 +366,8 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
             out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
-    rest = int(cfg.get("rest_extra", REST_EXTRA)) if action in set(cfg.get("rest_actions", REST_ACTIONS)) else 0
+    rest_actions = {parse_action(a) for a in cfg.get("rest_actions", REST_ACTIONS)}
+    rest = int(cfg.get("rest_extra", REST_EXTRA)) if action in rest_actions else 0
     if rest > 0:  # the stopped copies have rested already
         out = [s if s.kind == "stopped" else rested(s, int(rng.integers(0, rest + 1))) for s in out]
     return out

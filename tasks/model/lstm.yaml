@@ -32,7 +32,7 @@ warps: [0.6, 1.6]       # time-warp factors of own-action copies (faster / slowe
 sparse: 1               # agent-style sparse-step copies per own-action demonstration
 stopped: 2              # "stopped half-way" copies per own-action demonstration (target held at the cut)
 stopped_max: 0.6        # latest cut, as a fraction of the span (later cuts look like complete performances)
-rest_extra: 60          # every other sequence also rests 0-60 more frames at its end, as the stopped copies do (else a long rest means "unfinished")
+rest_extra: 60          # every sequence but the stopped copies also rests 0-60 more frames at its end, as those do (else a long rest means "unfinished")
 rest_actions: [closer, away, next_to, past]  # the models that get rest_extra; around: same held-out figures, worse agents with it
 reversed: auto          # time-reversed copies: auto = negatives, positives for past/around; true/false
 wrong_direction: true   # mover's displacement mirrored (moves the opposite way) as negatives

@@ -198,3 +198,7 @@ def test_every_sequence_rests_at_its_end_as_long_as_the_stopped_copies_do():
     assert all(len(s.poses) == n[s.demo] for s in around if s.kind in ("own", "other", "wrong_direction"))
     forced = progress_sequences(demos, "around", np.random.default_rng(0), {"rest_actions": ["around"]})
     assert any(len(s.poses) > n[s.demo] for s in forced if s.kind == "own")
+    alias = progress_sequences(demos, "next_to", np.random.default_rng(0), {"rest_actions": ["next"]})
+    assert any(len(s.poses) > n[s.demo] for s in alias if s.kind == "own")
+    with pytest.raises(InputError):
+        progress_sequences(demos, "away", np.random.default_rng(0), {"rest_actions": ["sideways"]})
