@@ -310,7 +310,9 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     out: list[Sequence] = []
     lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
     items = list(enumerate(demos))
-    scale_actions = set(cfg.get("scale_actions", SCALE_ACTIONS))
+    scale_actions = _actions(cfg, "scale_actions", SCALE_ACTIONS)
+    departures = _actions(cfg, "departures", ())
+    rest_actions = _actions(cfg, "rest_actions", REST_ACTIONS)
     for i, d in list(items):
         if d.action in scale_actions:
             items += [(i, c) for c in scaled_demos([d], int(cfg.get("scale", 0)), lo, hi, rng)]
@@ -355,7 +357,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             out.append(Sequence(poses[::-1].copy(), d.moving, tr, "reversed_positive", i, frame_weight=end_weights(tr, ew)))
         elif rev:
             out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "reversed", i))
-        if action in set(cfg.get("departures", [])) and s1 - s0 >= 4:
+        if action in departures and s1 - s0 >= 4:
             dist = np.linalg.norm(poses[s0 : s1 + 1, d.moving, :2] - poses[s0 : s1 + 1, 1 - d.moving, :2], axis=1)
             k = s0 + int(np.argmin(dist))
             if s1 - k >= 4:
@@ -366,11 +368,15 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
             out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
-    rest_actions = {parse_action(a) for a in cfg.get("rest_actions", REST_ACTIONS)}
     rest = int(cfg.get("rest_extra", REST_EXTRA)) if action in rest_actions else 0
     if rest > 0:  # the stopped copies have rested already
         out = [s if s.kind == "stopped" else rested(s, int(rng.integers(0, rest + 1))) for s in out]
     return out
+
+
+def _actions(cfg: dict, key: str, default) -> set[str]:
+    """The canonical actions a config list names (aliases accepted; an unknown name is an InputError)."""
+    return {parse_action(a) for a in cfg.get(key, default)}
 
 
 def rested(seq: Sequence, extra: int) -> Sequence:

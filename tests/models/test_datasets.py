@@ -200,5 +200,6 @@ def test_every_sequence_rests_at_its_end_as_long_as_the_stopped_copies_do():
     assert any(len(s.poses) > n[s.demo] for s in forced if s.kind == "own")
     alias = progress_sequences(demos, "next_to", np.random.default_rng(0), {"rest_actions": ["next"]})
     assert any(len(s.poses) > n[s.demo] for s in alias if s.kind == "own")
-    with pytest.raises(InputError):
-        progress_sequences(demos, "away", np.random.default_rng(0), {"rest_actions": ["sideways"]})
+    for key in ("rest_actions", "scale_actions", "departures"):  # every action list of the config
+        with pytest.raises(InputError, match="sideways"):
+            progress_sequences(demos, "away", np.random.default_rng(0), {key: ["sideways"]})
