@@ -14,7 +14,7 @@ a few frames early), and from the first frame at which the mover is then more th
 from that rest pose, having moved at ``rest_speed`` or faster again (a slow drift is not a new
 take), every frame repeats the last one before it. The demonstration keeps its
 length and its rest frames (the progress model reads a performance's result after it has come
-to rest, as the agents' moves are read after :data:`lfo.agents.scoring.SETTLE` frames); the
+to rest, as the agents' moves are read after :data:`lfo.envs.slide2d_v1.SETTLE` frames); the
 frames held are counted in the session report and marked in ``source["held_from"]``.
 """
 

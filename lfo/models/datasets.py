@@ -348,9 +348,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
                 break
             k = int(rng.integers(s0 + 0.15 * (s1 - s0), s0 + float(cfg.get("stopped_max", 0.6)) * (s1 - s0) + 1))
             extra = int(rng.integers(0, REST_EXTRA))
-            held = np.concatenate([poses[: k + 1], np.repeat(poses[k : k + 1], n - k - 1 + extra, axis=0)])
-            tgt = np.concatenate([target[: k + 1], np.full(len(held) - k - 1, target[k], np.float32)])
-            out.append(Sequence(held, d.moving, tgt, "stopped", i))
+            out.append(rested(Sequence(poses[: k + 1], d.moving, target[: k + 1], "stopped", i), n - k - 1 + extra))
         rev = cfg.get("reversed", "auto")
         if rev == "auto" and action in REVERSIBLE:
             tr = ramp(n, n - 1 - s1, n - 1 - s0)
