@@ -90,14 +90,29 @@ def progress_metrics(model: ProgressModel, test: list[Demonstration]) -> dict:
     f_own = np.array([p[-1] for p in curves])
     f_other = model.final_progress(other) if other else np.zeros(0)
     f_rev = model.final_progress([reversed_demo(d) for d in own])
+    grades = np.array(rule_grades(own))
     return {
         "n_own": len(own), "n_other": len(other),
         "spearman_median": float(np.median(rhos)), "spearman": [round(r, 4) for r in rhos],
         "final_ge_0.8_fraction": float(np.mean(f_own >= 0.8)),
+        "final_ge_0.8_fraction_rule_1": float(np.mean(f_own[grades >= 1] >= 0.8)) if np.any(grades >= 1) else None,
+        "own_ids": [_demo_id(d) for d in own], "own_rule_grades": grades.tolist(),
         "final_own": f_own.round(4).tolist(), "final_other_mean": float(f_other.mean()) if len(f_other) else None,
         "final_reversed": f_rev.round(4).tolist(),
         "auc_other": roc_auc(f_own, f_other), "auc_reversed": roc_auc(f_own, f_rev),
     }
+
+
+def rule_grades(demos: list[Demonstration]) -> list[float]:
+    """Each demonstration's grade for its own action by the project's rule (0, 0.5 or 1).
+
+    Why: some captures do not show their labelled action in full (a mover that does not move,
+    footprints that overlap); metrics.json keeps the grade beside each held-out figure so that
+    a miss can be told apart from a capture that a right model should score low.
+    """
+    from lfo.evaluate.rules import evaluate
+
+    return [float(evaluate(d, d.action)) for d in demos]
 
 
 def clean_positives(demos: list[Demonstration], action: str, min_grades: dict | None) -> tuple[list, list[str]]:
@@ -190,10 +205,15 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     true = [ACTIONS.index(d.action) for d in known]
     pred = proba.argmax(1)
     pred5 = proba[:, : len(ACTIONS)].argmax(1)
+    right = pred == np.array(true)
+    grades = np.array(rule_grades(known))
     metrics["classifier"] = {
         "classes": list(CLASSES), "n_test": len(known),
-        "accuracy": float(np.mean(pred == np.array(true))) if known else None,
+        "accuracy": float(np.mean(right)) if known else None,
         "accuracy_5way": float(np.mean(pred5 == np.array(true))) if known else None,
+        "accuracy_rule_1": float(np.mean(right[grades >= 1])) if np.any(grades >= 1) else None,
+        "errors": [{"id": _demo_id(d), "true": d.action, "predicted": CLASSES[k], "probability": round(float(p[k]), 4),
+                    "rule_grade": g} for d, k, p, g, ok in zip(known, pred, proba, grades.tolist(), right) if not ok],
         "confusion": confusion_matrix(true, pred).tolist(), "train_seconds": clf_seconds,
         "epochs": hist["epochs"], "stopped": hist["stopped"],
     }

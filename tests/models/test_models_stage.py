@@ -38,6 +38,38 @@ def test_stage_writes_models_metrics_and_plots(tmp_path):
     assert metrics["progress"]["next_to"]["n_own"] == 1
 
 
+def test_metrics_name_each_held_out_demo_with_its_rule_grade(tmp_path):
+    """The misses can be traced to captures: ids and rule grades beside the finals, and the
+    classifier's errors one by one (consistent with its confusion matrix)."""
+    import dataclasses
+
+    from lfo.evaluate.rules import evaluate
+
+    demos = [dataclasses.replace(d, source={**d.source, "annotation": f"a{i}"}) for i, d in enumerate(make_demos(4, seed=9))]
+    # "closer" demonstrations that do not move at all: the rule grades them 0 (as the real past #a11).
+    for i, d in enumerate(demos):
+        if d.action == "closer" and i % 2:
+            demos[i] = dataclasses.replace(d, frames=np.repeat(d.frames[:1], len(d.frames), axis=0))
+    metrics = run_models_stage(demos, "closer", "qual", {**TINY_CFG, "plots": False}, tmp_path / "art", seed=0,
+                               progress_bar=False)
+    held = metrics["split"]["test_demos"]
+    by_id = {f"{d.source['session']}#{d.source['annotation']}": d for d in demos}
+    closer = metrics["progress"]["closer"]  # split seed 0 holds out one closer: a still one
+    assert closer["own_rule_grades"] == [0.0] and closer["final_ge_0.8_fraction_rule_1"] is None
+    for a, p in metrics["progress"].items():
+        assert len(p["own_ids"]) == len(p["own_rule_grades"]) == len(p["final_own"]) == p["n_own"]
+        assert set(p["own_ids"]) <= set(held)
+        assert p["own_rule_grades"] == [evaluate(by_id[i], a) for i in p["own_ids"]]
+        full = [f for f, g in zip(p["final_own"], p["own_rule_grades"]) if g >= 1]
+        expect = float(np.mean(np.array(full) >= 0.8)) if full else None
+        assert p["final_ge_0.8_fraction_rule_1"] == expect
+    c = metrics["classifier"]
+    conf = np.array(c["confusion"])
+    assert len(c["errors"]) == conf.sum() - np.trace(conf)
+    assert all(e["true"] != e["predicted"] and e["id"] in held and e["rule_grade"] in (0.0, 0.5, 1.0) for e in c["errors"])
+    assert c["accuracy_rule_1"] is None or 0.0 <= c["accuracy_rule_1"] <= 1.0
+
+
 def test_stage_refuses_empty_input(tmp_path):
     with pytest.raises(InputError, match="no demonstrations"):
         run_models_stage([], "around", "both", TINY_CFG, tmp_path, 0)
