@@ -67,7 +67,9 @@ def test_metrics_name_each_held_out_demo_with_its_rule_grade(tmp_path):
     conf = np.array(c["confusion"])
     assert len(c["errors"]) == conf.sum() - np.trace(conf)
     assert all(e["true"] != e["predicted"] and e["id"] in held and e["rule_grade"] in (0.0, 0.5, 1.0) for e in c["errors"])
-    assert c["accuracy_rule_1"] is None or 0.0 <= c["accuracy_rule_1"] <= 1.0
+    full = [i for i in held if evaluate(by_id[i], by_id[i].action) >= 1]
+    wrong = [e for e in c["errors"] if e["rule_grade"] >= 1]
+    assert full and c["accuracy_rule_1"] == pytest.approx(1 - len(wrong) / len(full))
 
 
 def test_stage_refuses_empty_input(tmp_path):
