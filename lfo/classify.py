@@ -7,10 +7,9 @@ Captured (frames) and performed (steps) trajectories are both accepted.
 
 from __future__ import annotations
 
-
-from lfo.capture.trajectory import load_trajectories
+from lfo.core.demonstration import load_trajectories
 from lfo.models.classifier import ActionClassifier
-from lfo.models.cli_support import run_task_command, model_folder, task_action, user_path
+from lfo.models.cli_support import model_folder, run_task_command, task_action, user_path
 from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 

@@ -71,8 +71,8 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
                  sim: str = "2d", view: str | None = None, inset: bool = True, width: int = 640,
                  height: int = 480, per_rater: int | None = None, progress_bar: bool = True) -> FeedbackResult:
     """The whole loop (see the module docstring); returns what it made."""
-    from lfo.capture.configs import Layout
-    from lfo.capture.trajectory import Demonstration
+    from lfo.core.demonstration import Demonstration
+    from lfo.core.layouts import Layout
     from lfo.models.persistence import latest_model_dir
     from lfo.models.progress import ProgressModel
     from lfo.models.update import update
@@ -122,7 +122,7 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
 
 
 def main(cfg) -> int:
-    from lfo.actions import parse_action
+    from lfo.core.actions import parse_action
     from lfo.review.store import Store
 
     action = parse_action(cfg.task.action)

@@ -17,9 +17,9 @@ import numpy as np
 from tqdm import tqdm
 
 from lfo import agents as agent_registry
-from lfo.actions import parse_action
-from lfo.capture.configs import load_configs
-from lfo.capture.trajectory import save_trajectories
+from lfo.core.actions import parse_action
+from lfo.core.demonstration import save_trajectories
+from lfo.core.layouts import load_configs
 from lfo.evaluate.rules import RuleProgress
 from lfo.sim2d import Sim2D, Table, random_layouts
 from lfo.utils.cli import run_command

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from lfo.capture.trajectory import load_trajectories
+from lfo.core.demonstration import load_trajectories
 from lfo.features.qsr import QSRParams, relations
 from lfo.utils import atomic
 from lfo.utils.cli import run_command

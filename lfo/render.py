@@ -51,7 +51,7 @@ def render_batch(action: str, out: Path, demos: list, model, model_version: str,
     """
     from tqdm import tqdm
 
-    from lfo.actions import sentence_for
+    from lfo.core.actions import sentence_for
     from lfo.evaluate.rules import evaluate
     from lfo.sim3d import fit  # noqa: F401  (MUJOCO_GL chosen before MuJoCo loads)
     from lfo.sim3d.physics import execute_demonstration
@@ -107,7 +107,7 @@ def _topdown_frame(poses, demo, text, width, height, topdown, caption):
 
 
 def main(cfg) -> int:
-    from lfo.actions import parse_action
+    from lfo.core.actions import parse_action
     from lfo.perform import agent_choice, layouts_for, load_progress, perform_layouts
 
     action = parse_action(cfg.task.action)

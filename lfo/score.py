@@ -8,9 +8,8 @@ Captured trajectories (frames, no steps) list the value at every frame.
 
 from __future__ import annotations
 
-
-from lfo.capture.trajectory import Demonstration, load_trajectories
-from lfo.models.cli_support import run_task_command, model_folder, task_action, user_path
+from lfo.core.demonstration import Demonstration, load_trajectories
+from lfo.models.cli_support import model_folder, run_task_command, task_action, user_path
 from lfo.models.progress import ProgressModel
 from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError

@@ -43,8 +43,8 @@ def load_demonstrations(data: str | None, seed: int):
     ``data`` null/``synthetic`` = the fast geometric set; ``rendered`` = the set rendered in
     MuJoCo and read back through cv2.aruco (generated once, then cached).
     """
-    from lfo.capture.default_data import default_dataset
     from lfo.capture.demos import load_captures
+    from lfo.synth.default_data import default_dataset
 
     if not data or data in DEFAULT_DATA:
         path = default_dataset(seed=0, mode=DEFAULT_DATA.get(data, "geometric"))
@@ -60,7 +60,7 @@ def load_demonstrations(data: str | None, seed: int):
 
 def train(cfg: DictConfig) -> dict:
     """Run the configured stages; return the summary that is also written to ``summary.json``."""
-    from lfo.actions import parse_action
+    from lfo.core.actions import parse_action
     from lfo.utils.atomic import write_json
     from lfo.utils.seeding import seed_everything, set_threads
 

@@ -30,7 +30,7 @@ def _demos(data: str | None):
 
     path = Path(data) if data else REPO.parent / "shared" / "data" / "ecat"
     if not path.exists():
-        from lfo.capture.default_data import default_dataset
+        from lfo.synth.default_data import default_dataset
 
         path = default_dataset(0)
     return load_captures(path, margin=15).demos, str(path)
@@ -46,11 +46,11 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--features", default=None, help="feature set; default: tasks/train.yaml's (the deployed models')")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
+    from omegaconf import OmegaConf
+
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
     from lfo.stages.models import split_config
-
-    from omegaconf import OmegaConf
 
     cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
     if args.features is None:

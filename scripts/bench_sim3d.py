@@ -28,7 +28,7 @@ import numpy as np
 
 
 def bench_physics(repeats: int = 5) -> dict:
-    from lfo.capture.trajectory import Step
+    from lfo.core.demonstration import Step
     from lfo.sim3d.physics import execute_plan
     from lfo.sim3d.scene import Scene
 
@@ -95,9 +95,9 @@ def bench_clips(n: int, out: Path) -> dict:
 
 
 def bench_agreement(n: int) -> dict:
-    from lfo.actions import ACTIONS
     from lfo.agents import make
-    from lfo.capture.trajectory import wrap_quarter
+    from lfo.core.actions import ACTIONS
+    from lfo.core.angles import wrap_quarter
     from lfo.evaluate.rules import RuleProgress, evaluate
     from lfo.sim2d import Sim2D, Table, random_layouts
     from lfo.sim3d.physics import execute_demonstration
@@ -133,7 +133,7 @@ def bench_agreement(n: int) -> dict:
 def bench_rgbd(performances: int, out: Path) -> dict:
     from lfo.capture.demos import load_captures
     from lfo.capture.ecat import read_session
-    from lfo.capture.synth import compare_to_truth, generate_dataset
+    from lfo.synth.sessions import compare_to_truth, generate_dataset
 
     t = time.perf_counter()
     [path] = generate_dataset(out, n_per_action=performances, seed=0, mode="rendered", actions=["past"])

@@ -1,6 +1,6 @@
 """Synthetic sessions: ``python scripts/bench.py synth [--n 20] [--seed 0] [--repeats 3]``.
 
-Times ``lfo.capture.synth.generate_dataset`` (5 actions x N performances; median of the
+Times ``lfo.synth.sessions.generate_dataset`` (5 actions x N performances; median of the
 repeats), reports the data set's size, then reads it back with ``lfo.capture.demos.load_captures``
 and compares the demonstrations with the generator's truth (median / 95th percentile / max
 position and yaw error over the frames in which a block was seen; issue 2: within 1 cm and 2°).
@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from lfo.capture.synth import compare_to_truth, generate_dataset
+from lfo.synth.sessions import compare_to_truth, generate_dataset
 
 
 def main(argv: list[str]) -> dict:

@@ -44,7 +44,7 @@ def main() -> None:
     from lfo.models.progress import train_progress
     from lfo.perform import perform_layouts
     from lfo.sim2d import Table, random_layouts
-    from lfo.stages.models import min_grades, clean_positives, progress_metrics, split_config
+    from lfo.stages.models import clean_positives, min_grades, progress_metrics, split_config
 
     cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "tasks" / "model" / "lstm.yaml"))
     hyper, train_cfg, data_cfg = split_config(cfg)

@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from lfo.capture.configs import ConfigSet, Layout, save_configs
-from lfo.capture.trajectory import load_trajectories
+from lfo.core.demonstration import load_trajectories
+from lfo.core.layouts import ConfigSet, Layout, save_configs
 from lfo.perform import main as perform_main
 from lfo.utils.cli import run_command
 

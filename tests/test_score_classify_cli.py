@@ -6,15 +6,12 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / "models"))
-
-from handmade import make_demos  # noqa: E402
-from lfo.capture.trajectory import Demonstration, Step, save_trajectories  # noqa: E402
+from lfo.core.demonstration import Demonstration, Step, save_trajectories
+from tests.helpers.handmade import make_demos
 
 pytestmark = pytest.mark.slow  # each case starts a Python with torch (a few seconds)
 

@@ -19,14 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lfo.actions import sentence_for
 from lfo.agents.scoring import SETTLE, Scored, exact_many, score_many
-from lfo.capture.configs import Layout
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.core.actions import sentence_for
+from lfo.core.demonstration import Demonstration, Step
+from lfo.core.layouts import Layout
 from lfo.sim2d import Sim2D
 from lfo.sim2d.grid import QualitativeGrid
 from lfo.utils.errors import InputError
-
 
 #: The search agents' default minimum gain per move, per action ("default" for the rest).
 #: Why 0.03: with the learned rewards, moves worth +0.01 after a performance undid it (past

@@ -15,8 +15,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lfo.envs.slide2d_v1 import SETTLE
-
 if TYPE_CHECKING:
     from lfo.agents.base import Episode
 

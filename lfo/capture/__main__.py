@@ -13,9 +13,9 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from lfo.actions import ACTIONS
 from lfo.capture.demos import CaptureResult, load_captures
-from lfo.capture.trajectory import save_trajectories
+from lfo.core.actions import ACTIONS
+from lfo.core.demonstration import save_trajectories
 from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.constants import FPS
 from lfo.capture.occlusion import reroute_gaps
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import FPS
 
 
 @dataclass(frozen=True)

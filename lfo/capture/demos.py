@@ -27,14 +27,15 @@ from typing import Callable
 
 import numpy as np
 
-from lfo.actions import parse_sentence, sentence_for
 from lfo.capture import margins
 from lfo.capture.cleaning import CleaningParams, clean_blocks
-from lfo.capture.constants import BLOCK_SIZE, FPS
 from lfo.capture.ecat import EcatSession, find_sessions, read_session
 from lfo.capture.projection import ProjectionParams, load_markers, project_block
 from lfo.capture.table_frame import TableFrame, fit_table_frame
-from lfo.capture.trajectory import Demonstration, wrap_quarter
+from lfo.core.actions import parse_sentence, sentence_for
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import BLOCK_SIZE, FPS
+from lfo.core.demonstration import Demonstration
 from lfo.utils.errors import InputError
 
 MARKERS_FILE = "markers.json"

@@ -26,8 +26,8 @@ import math
 
 import numpy as np
 
-from lfo.capture.constants import FPS
-from lfo.capture.trajectory import wrap_pi
+from lfo.core.angles import wrap_pi
+from lfo.core.constants import FPS
 
 #: Frames on each side of a gap (of the filled track) that measure how the block was turning.
 #: Filled frames count: the real "around" mover is seen in short runs (median 5 frames, a

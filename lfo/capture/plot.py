@@ -12,7 +12,7 @@ import os
 
 import numpy as np
 
-from lfo.capture.trajectory import Demonstration
+from lfo.core.demonstration import Demonstration
 from lfo.utils import atomic
 
 COLOURS = ("tab:blue", "tab:orange")

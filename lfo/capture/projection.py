@@ -32,9 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE, GLYPH_SIDE
 from lfo.capture.ecat import CODE_BITS, BlockTrack
 from lfo.capture.table_frame import TableFrame
+from lfo.core.constants import BLOCK_SIZE, GLYPH_SIDE
 from lfo.utils.errors import InputError
 
 #: Cosine with the table normal above which a face is the block's top.

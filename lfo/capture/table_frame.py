@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from lfo.capture.constants import TABLE_SIDE
+from lfo.core.constants import TABLE_SIDE
 from lfo.utils.errors import InputError
 
 #: How far (relative) a 4-corner polygon may be from a TABLE_SIDE square to count as the full top.

@@ -79,10 +79,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from lfo.actions import parse_action, sentence_for
-from lfo.capture.configs import ConfigSet, Layout, load_configs
-from lfo.capture.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
-from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
+from lfo.core.actions import parse_action, sentence_for
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
+from lfo.core.demonstration import Demonstration, Step
+from lfo.core.layouts import ConfigSet, Layout, load_configs
 from lfo.sim2d import Sim2D, Table, random_layout
 from lfo.sim2d.grid import QualitativeGrid
 from lfo.sim2d.render import render_frame

@@ -49,8 +49,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.actions import sentence_for
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import sentence_for
+from lfo.core.demonstration import Demonstration
 from lfo.envs.slide2d_v0 import Slide2DEnv
 from lfo.sim3d.physics import Hand
 from lfo.sim3d.scene import Scene

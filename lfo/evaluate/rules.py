@@ -35,9 +35,10 @@ import math
 
 import numpy as np
 
-from lfo.actions import ACTIONS, parse_action
-from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import Demonstration, wrap_pi
+from lfo.core.actions import ACTIONS, parse_action
+from lfo.core.angles import wrap_pi
+from lfo.core.constants import BLOCK_SIZE
+from lfo.core.demonstration import Demonstration
 from lfo.sim2d import geometry
 from lfo.sim2d.rule_progress import CONTACT, RuleProgress, RuleState
 

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core.constants import BLOCK_SIZE
 from lfo.features import quantitative
 from lfo.features.qsr import CARDIR_EQ, CARDIR_LABELS, QSRParams, argd_index, cardir_index, qtc_symbols
 from lfo.utils.errors import InputError
@@ -267,7 +267,7 @@ def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np
 
 def extract_demos(demos, feature_set: str = "both", params: QSRParams | None = None,
                   speed: float | None = None) -> list[np.ndarray]:
-    """Features of each :class:`~lfo.capture.trajectory.Demonstration` (captured or performed).
+    """Features of each :class:`~lfo.core.demonstration.Demonstration` (captured or performed).
 
     Uses ``demo.poses(speed)`` (frames, or the steps interpolated to frames), ``demo.moving`` and
     ``demo.block_size``; returns one float32 (T_i, D) array per demonstration.

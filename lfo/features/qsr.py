@@ -42,7 +42,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core.constants import BLOCK_SIZE
 from lfo.utils.errors import InputError
 
 #: QSRLib's cardir relations, in its order (index = code returned by :func:`cardir_index`).

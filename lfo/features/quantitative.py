@@ -51,7 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.trajectory import wrap_pi, wrap_quarter
+from lfo.core.angles import wrap_pi, wrap_quarter
 
 
 @dataclass(frozen=True)

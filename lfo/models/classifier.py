@@ -18,11 +18,19 @@ import numpy as np
 import torch
 from torch import nn
 
-from lfo.actions import ACTIONS
-from lfo.capture.constants import DEFAULT_SPEED, FPS
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import ACTIONS
+from lfo.core.constants import DEFAULT_SPEED, FPS
+from lfo.core.demonstration import Demonstration
 from lfo.models import persistence
-from lfo.models.datasets import CLASSES, demo_poses, classifier_sequences, mean_speed, rigid_copies, split_by_demo, VAL_FRACTION
+from lfo.models.datasets import (
+    CLASSES,
+    VAL_FRACTION,
+    classifier_sequences,
+    demo_poses,
+    mean_speed,
+    rigid_copies,
+    split_by_demo,
+)
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.progress import MEMBER_SEED_STEP, featurize, fit_and_featurize
 from lfo.models.training import Batch, fit

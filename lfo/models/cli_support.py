@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from lfo.actions import ACTIONS, parse_action
+from lfo.core.actions import ACTIONS, parse_action
 from lfo.models.persistence import CONFIG, latest_model_dir
 from lfo.utils.errors import InputError
 

@@ -49,7 +49,7 @@ progress sag while it rests (over split seeds 0-5, ``qual``: "final >= 0.8" for 
 Augmentations of own-action demonstrations (target follows the frames they came from):
 ``warp<f>`` (resampled in time by factor f, as a faster or slower performer) and ``sparse``
 (key poses every 8-25 frames turned into straight agent-style steps and re-interpolated with
-:func:`lfo.capture.trajectory.interpolate_steps`, so dense captures and sparse agent steps are
+:func:`lfo.core.demonstration.interpolate_steps`, so dense captures and sparse agent steps are
 scored alike).
 
 Scaled copies (``scale`` per demonstration of the :data:`SCALE_ACTIONS`, closer by default,
@@ -72,8 +72,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from lfo.actions import ACTIONS, parse_action
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.core.actions import ACTIONS, parse_action
+from lfo.core.demonstration import Demonstration, Step
 from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core.constants import BLOCK_SIZE
 from lfo.utils.errors import InputError
-
 
 #: Normalised inputs are clipped to this many standard deviations (outliers, unseen layouts).
 CLIP = 6.0

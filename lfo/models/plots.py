@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.actions import ACTIONS
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import ACTIONS
+from lfo.core.demonstration import Demonstration
 from lfo.models.datasets import ramp, span_frames
 from lfo.models.progress import ProgressModel
 from lfo.utils.atomic import atomic_path

@@ -34,11 +34,20 @@ import numpy as np
 import torch
 from torch import nn
 
-from lfo.actions import parse_action
-from lfo.capture.constants import DEFAULT_SPEED, FPS
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import parse_action
+from lfo.core.constants import DEFAULT_SPEED, FPS
+from lfo.core.demonstration import Demonstration
 from lfo.models import persistence, table_lstm
-from lfo.models.datasets import Sequence, check_poses, demo_poses, mean_speed, progress_sequences, rigid_copies, split_by_demo, VAL_FRACTION
+from lfo.models.datasets import (
+    VAL_FRACTION,
+    Sequence,
+    check_poses,
+    demo_poses,
+    mean_speed,
+    progress_sequences,
+    rigid_copies,
+    split_by_demo,
+)
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.training import Batch, fit
 from lfo.utils.errors import InputError

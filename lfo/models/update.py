@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.capture.trajectory import Demonstration
+from lfo.core.demonstration import Demonstration
 from lfo.models import persistence
 from lfo.models.datasets import Sequence, demo_poses, progress_sequences, ramp, span_frames
 from lfo.models.progress import ProgressModel, featurize, progress_loss

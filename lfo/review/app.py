@@ -25,8 +25,19 @@ from fastapi.templating import Jinja2Templates
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from lfo.review import results as results_mod
-from lfo.review.store import (COMMENT_REQUIRED, MAX_COMMENT, MAX_NAME, Experiment, InputError, NotFound, QueueItem,
-                              Rater, Store, Unauthorized, default_sentences)
+from lfo.review.store import (
+    COMMENT_REQUIRED,
+    MAX_COMMENT,
+    MAX_NAME,
+    Experiment,
+    InputError,
+    NotFound,
+    QueueItem,
+    Rater,
+    Store,
+    Unauthorized,
+    default_sentences,
+)
 
 HERE = Path(__file__).resolve().parent
 COOKIE = "lfo_rater"
@@ -263,7 +274,7 @@ def _set_cookie(resp, rater: Rater) -> None:
 
 def _step_times(clip: dict) -> list[dict]:
     """The clip's steps with the video time each ends at (to mark where it went wrong)."""
-    from lfo.capture.trajectory import Demonstration
+    from lfo.core.demonstration import Demonstration
 
     traj = clip.get("trajectory")
     if not traj or not traj.get("steps"):

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import Any
 
-from lfo.actions import parse_action, sentence_for
+from lfo.core.actions import parse_action, sentence_for
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.clips/1"

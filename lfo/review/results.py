@@ -14,7 +14,7 @@ from collections import defaultdict
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 
-from lfo.actions import ACTIONS
+from lfo.core.actions import ACTIONS
 from lfo.evaluate import agreement
 from lfo.review.store import CHOICES, Store
 

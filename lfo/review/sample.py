@@ -15,9 +15,9 @@ from typing import Sequence
 
 import numpy as np
 
-from lfo.actions import sentence_for
-from lfo.capture.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.core.actions import sentence_for
+from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
+from lfo.core.demonstration import Demonstration, Step
 from lfo.review.manifest import FORMAT
 from lfo.utils.atomic import write_json
 from lfo.utils.video import write_mp4

@@ -32,7 +32,7 @@ from typing import Any, Iterable, Iterator
 
 import numpy as np
 
-from lfo.actions import ACTIONS, sentence_for
+from lfo.core.actions import ACTIONS, sentence_for
 from lfo.review.manifest import Clip, load_manifest, valid_clip_id
 from lfo.utils.errors import InputError
 
@@ -659,7 +659,7 @@ class Store:
         Only clips of ``action`` (and ``model_version`` if given) with a trajectory count;
         ``interactive=False`` ignores the step marks.
         """
-        from lfo.capture.trajectory import Demonstration
+        from lfo.core.demonstration import Demonstration
 
         rows = self.db.execute(
             "SELECT c.id, c.trajectory, a.grade, a.wrong_step FROM answers a JOIN items i ON i.id = a.item_id "

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
 
 #: Unit-square corner offsets (counter-clockwise), times the side gives the corners.
 _UNIT = np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]])

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import BLOCK_SIZE
 from lfo.sim2d.geometry import support
 
 SECTORS = 8

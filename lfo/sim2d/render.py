@@ -8,7 +8,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from lfo.capture.trajectory import Demonstration
+from lfo.core.demonstration import Demonstration
 from lfo.sim2d.geometry import corners
 from lfo.utils.video import write_mp4
 

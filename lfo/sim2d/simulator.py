@@ -1,7 +1,7 @@
 """The 2-D simulator: legal straight slides, refused moves, and frames as a camera would see them.
 
 A move slides one block straight to a target pose, the yaw turning evenly along the slide (by
-the shortest equivalent angle, as :func:`lfo.capture.trajectory.interpolate_steps` turns it). It
+the shortest equivalent angle, as :func:`lfo.core.demonstration.interpolate_steps` turns it). It
 is legal only if the block stays on the table and its swept corridor misses the other block at
 every instant. Illegal moves are recorded with ``ok=False`` and leave the poses unchanged.
 Frames are produced at the capture rate and at the speed people slid the blocks.
@@ -13,8 +13,9 @@ from typing import Sequence
 
 import numpy as np
 
-from lfo.capture.constants import DEFAULT_SPEED, FPS
-from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import DEFAULT_SPEED, FPS
+from lfo.core.demonstration import Demonstration, Step
 from lfo.sim2d import geometry
 from lfo.sim2d.table import Table
 

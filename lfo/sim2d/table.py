@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.configs import Layout
-from lfo.capture.constants import BLOCK_SIZE, TABLE_EXTENT
+from lfo.core.constants import BLOCK_SIZE, TABLE_EXTENT
+from lfo.core.layouts import Layout
 from lfo.sim2d import geometry
 
 

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core.constants import BLOCK_SIZE
 from lfo.sim3d.scene import CameraPose, Scene
 from lfo.utils.errors import InputError
 

@@ -16,8 +16,9 @@ from typing import Callable
 
 import numpy as np
 
-from lfo.capture.constants import DEFAULT_SPEED, FPS
-from lfo.capture.trajectory import Demonstration, Step, wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import DEFAULT_SPEED, FPS
+from lfo.core.demonstration import Demonstration, Step
 from lfo.sim3d.scene import Scene
 
 #: Palm origin above the cube top when gripping: palm half thickness 12 mm + 2 mm clearance.
@@ -168,7 +169,7 @@ class Hand:
 
 def execute_plan(scene: Scene, start, steps, speed: float = DEFAULT_SPEED, fps: float = FPS,
                  on_frame: FrameCallback | None = None, park: bool = True) -> list[np.ndarray]:
-    """Run a plan (``lfo.capture.trajectory.Step`` list) in physics from ``start`` poses.
+    """Run a plan (``lfo.core.demonstration.Step`` list) in physics from ``start`` poses.
 
     Refused steps (``ok`` False) are skipped, as in the 2-D simulator.
 

@@ -14,14 +14,14 @@ import math
 import os
 from typing import Iterable, Iterator, Sequence
 
-import numpy as np
-
 from lfo.sim3d import gl  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
 
+# isort: split
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
+import numpy as np
 
-from lfo.capture.constants import FPS  # noqa: E402
+from lfo.core.constants import FPS  # noqa: E402
 from lfo.sim3d.scene import Scene  # noqa: E402
 from lfo.utils.video import write_mp4  # noqa: E402
 

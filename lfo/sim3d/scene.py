@@ -17,15 +17,15 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from lfo.sim3d import gl  # noqa: F401  (sets MUJOCO_GL before mujoco/dm_control load)
 
+# isort: split
 import mujoco  # noqa: E402
+import numpy as np
 from dm_control import mjcf  # noqa: E402
 
-from lfo.capture.constants import BLOCK_SIZE, TABLE_EXTENT  # noqa: E402
-from lfo.capture.trajectory import wrap_quarter  # noqa: E402
+from lfo.core.angles import wrap_quarter  # noqa: E402
+from lfo.core.constants import BLOCK_SIZE, TABLE_EXTENT  # noqa: E402
 from lfo.utils.errors import InputError  # noqa: E402
 
 #: The asset tree: ``assets/mjcf`` at the repository root.

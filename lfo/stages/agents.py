@@ -18,7 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from lfo import agents as agent_registry
-from lfo.capture.trajectory import save_trajectories
+from lfo.core.demonstration import save_trajectories
 from lfo.evaluate import plots
 from lfo.evaluate.metrics import spearman, summary
 from lfo.evaluate.rules import evaluate

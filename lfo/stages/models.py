@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.actions import ACTIONS, parse_action
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import ACTIONS, parse_action
+from lfo.core.demonstration import Demonstration
 from lfo.models.classifier import confusion_matrix, train_classifier
-from lfo.models.datasets import CLASSES, ramp, span_frames, split_by_demo, VAL_FRACTION
+from lfo.models.datasets import CLASSES, VAL_FRACTION, ramp, span_frames, split_by_demo
 from lfo.models.metrics import roc_auc, spearman
 from lfo.models.progress import ProgressModel, train_progress
 from lfo.utils import atomic

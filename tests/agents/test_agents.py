@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from lfo import agents
-from lfo.capture.trajectory import Demonstration
+from lfo.core.demonstration import Demonstration
 from lfo.evaluate.rules import RuleProgress, evaluate
 from lfo.sim2d import Sim2D, random_layouts
 from lfo.utils.errors import InputError

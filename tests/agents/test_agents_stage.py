@@ -5,7 +5,7 @@ import json
 import imageio.v2 as imageio
 import pytest
 
-from lfo.capture.trajectory import Demonstration, load_trajectories
+from lfo.core.demonstration import Demonstration, load_trajectories
 from lfo.evaluate.rules import RuleProgress
 from lfo.stages.agents import run_agents_stage, summary_table
 

@@ -1,21 +1,17 @@
 """Candidate scoring of the search agents: settled reads, batches across episodes, exact commits."""
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models"))
-
-from handmade import make_demos  # noqa: E402
-from lfo import agents  # noqa: E402
-from lfo.agents.base import Episode, continuous_candidates  # noqa: E402
-from lfo.agents.scoring import exact_many, length_buckets, score_many  # noqa: E402
-from lfo.evaluate.rules import RuleProgress  # noqa: E402
-from lfo.sim2d import Sim2D, random_layouts  # noqa: E402
-from lfo.utils.errors import InputError  # noqa: E402
+from lfo import agents
+from lfo.agents.base import Episode, continuous_candidates
+from lfo.agents.scoring import exact_many, length_buckets, score_many
+from lfo.evaluate.rules import RuleProgress
+from lfo.sim2d import Sim2D, random_layouts
+from lfo.utils.errors import InputError
+from tests.helpers.handmade import make_demos
 
 
 @pytest.fixture(scope="module")

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ecat_fixture import default_poses, write_session
 from lfo.capture.demos import load_captures
 from lfo.capture.ecat import read_session
 from lfo.utils.errors import InputError
+from tests.helpers.ecat_fixture import default_poses, write_session
 
 GOOD = (20, 60, "Slide Shell toward Stella Artois")
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from ecat_fixture import write_markers, write_session
-from lfo.capture.trajectory import load_trajectories
+from lfo.core.demonstration import load_trajectories
+from tests.helpers.ecat_fixture import write_markers, write_session
 
 REPO = Path(__file__).resolve().parents[2]
 

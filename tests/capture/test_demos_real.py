@@ -14,8 +14,8 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from lfo.actions import ACTIONS
 from lfo.capture.demos import load_captures, object_displacement, span_frames, static_jitter
+from lfo.core.actions import ACTIONS
 
 pytestmark = pytest.mark.shared_data
 

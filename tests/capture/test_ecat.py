@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ecat_fixture import NAMES, default_poses, to_camera, top_face, write_session
 from lfo.capture.ecat import find_sessions, read_session
 from lfo.utils.errors import InputError
+from tests.helpers.ecat_fixture import NAMES, default_poses, to_camera, top_face, write_session
 
 
 @pytest.mark.parametrize("bom", [True, False])

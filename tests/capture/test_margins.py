@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfo.capture.constants import BLOCK_SIZE, FPS
 from lfo.capture.demos import load_captures
 from lfo.capture.margins import LEAVE_RADIUS, hold_next_take, next_take_start
+from lfo.core.constants import BLOCK_SIZE, FPS
 
 BS = BLOCK_SIZE
 

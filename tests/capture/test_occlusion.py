@@ -8,7 +8,7 @@ import numpy as np
 
 from lfo.capture.cleaning import CleaningParams, clean_blocks, fill_gaps
 from lfo.capture.occlusion import reroute_gaps, turning_rate
-from lfo.capture.trajectory import wrap_pi
+from lfo.core.angles import wrap_pi
 
 FPS = 30.0
 

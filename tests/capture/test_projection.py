@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from ecat_fixture import NAMES, default_poses, glyph_codes, write_markers, write_session
 from lfo.capture.cleaning import CleaningParams, clean_poses, fill_gaps, reject_flicker, smooth_poses
 from lfo.capture.ecat import read_session
 from lfo.capture.projection import code_distance, load_markers, project_block, symmetries
 from lfo.capture.table_frame import fit_table_frame
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
+from tests.helpers.ecat_fixture import NAMES, default_poses, glyph_codes, write_markers, write_session
 
 
 def _project(tmp_path, **kw):

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from ecat_fixture import CAMERA_T, camera_rotation, to_camera
-from lfo.capture.constants import TABLE_SIDE
 from lfo.capture.table_frame import fit_table_frame
+from lfo.core.constants import TABLE_SIDE
 from lfo.utils.errors import InputError
+from tests.helpers.ecat_fixture import CAMERA_T, camera_rotation, to_camera
 
 H = TABLE_SIDE / 2
 SQUARE = np.array([[-H, -H, 0], [H, -H, 0], [H, H, 0], [-H, H, 0]])

@@ -1,6 +1,6 @@
 import pytest
 
-from lfo.actions import ACTIONS, parse_action, parse_sentence, sentence_for
+from lfo.core.actions import ACTIONS, parse_action, parse_sentence, sentence_for
 from lfo.utils.errors import InputError
 
 NAMES = ["Shell", "Stella Artois"]

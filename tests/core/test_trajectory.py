@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Demonstration, Step, interpolate_steps, load_trajectories, save_trajectories, wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.demonstration import Demonstration, Step, interpolate_steps, load_trajectories, save_trajectories
 from lfo.utils.errors import InputError
 
 EXAMPLE = {

@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lfo.envs  # noqa: F401  (registers the ids)
-from lfo.capture.configs import ConfigSet, Layout, save_configs
+from lfo.core.layouts import ConfigSet, Layout, save_configs
 from lfo.envs.slide2d_v1 import Slide2DEnv
 from lfo.evaluate.rules import RuleProgress
 
@@ -99,11 +99,10 @@ def test_vector_env():
 
 @pytest.mark.slow
 def test_sb3_ppo_trains_with_no_adapter():
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.monitor import Monitor
-
-    import torch
 
     torch.set_num_threads(1)
     env = gym.make("lfo/Slide2D-v1", action="closer", discrete=True, max_episode_steps=5)

@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env
 
 import lfo.envs  # noqa: F401  (registers the ids)
 from lfo.agents.scoring import SETTLE as AGENTS_SETTLE
-from lfo.capture.configs import Layout
+from lfo.core.layouts import Layout
 from lfo.envs import slide2d_v0, slide2d_v1
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.progress import ProgressModel, build_net

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.core.demonstration import Demonstration, Step
 from lfo.evaluate.rules import RuleProgress, evaluate
 from lfo.sim2d import Sim2D, random_layouts
 from lfo.utils.errors import InputError

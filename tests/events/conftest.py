@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from events_synth import LEARNING, synthetic_file
+from tests.helpers.events_synth import LEARNING, synthetic_file
 
 
 @pytest.fixture(scope="session")

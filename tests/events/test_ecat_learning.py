@@ -7,8 +7,7 @@ import pytest
 
 from lfo.capture.ecat_learning import SLOTS, find_files, read_file, read_sessions
 from lfo.utils.errors import InputError
-
-from events_synth import face_corners, rig, write_xml
+from tests.helpers.events_synth import face_corners, rig, write_xml
 
 GOOD_RIG = ",".join(["0.1,0.2,1.5"] * 13)
 

@@ -5,11 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from events_synth import BLOCK, UP, face_corners, session_frames
 from lfo.capture.ecat_learning import LearningSession
+from lfo.capture.event_scene import (
+    COLOUR_CAMERA,
+    clean_faces,
+    colour_camera_centre,
+    estimate_plane,
+    scene_tracks,
+    usable_faces,
+)
 from lfo.features.encode import FEATURE_SETS
-from lfo.features.events import (COLOUR_CAMERA, clean_faces, colour_camera_centre, estimate_plane,
-                                 feature_names, scene_tracks, session_features, usable_faces)
+from lfo.features.events import feature_names, session_features
+from tests.helpers.events_synth import BLOCK, UP, face_corners, session_frames
 
 
 def _session(prep="To", seed=0, noise=0.0):
@@ -73,7 +80,7 @@ def test_real_bad_corners_lie_on_colour_camera_rays(real_learning):
     put the block's centre near the exact one.
     """
     from lfo.capture.ecat_learning import read_sessions
-    from lfo.features.events import _corner_fits, _glyph_side, face_frames, square_from_rays
+    from lfo.capture.event_scene import _corner_fits, _glyph_side, face_frames, square_from_rays
 
     sessions = read_sessions(real_learning)
     centre = colour_camera_centre(np.concatenate([s.glyphs for s in sessions]))
@@ -139,7 +146,7 @@ def test_unknown_feature_set():
 def test_real_sessions_blocks_rest_on_the_estimated_plane(real_learning):
     """Not true by construction: a wrong normal would make moving blocks rise and sink, and hands dip."""
     from lfo.capture.ecat_learning import HAND_JOINTS, read_sessions
-    from lfo.features.events import face_frames
+    from lfo.capture.event_scene import face_frames
 
     spread, hands_above, tilts = [], [], []
     for s in read_sessions(real_learning):

@@ -7,9 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Step, interpolate_steps
-from lfo.features import FEATURE_SETS, QSRParams, extract, extract_distinct, feature_names, qualitative_names
-from lfo.features import quantitative
+from lfo.core.demonstration import Step, interpolate_steps
+from lfo.features import (
+    FEATURE_SETS,
+    QSRParams,
+    extract,
+    extract_distinct,
+    feature_names,
+    qualitative_names,
+    quantitative,
+)
 from lfo.features.qsr import relations
 from lfo.utils.errors import InputError
 
@@ -180,7 +187,7 @@ def test_batch_larger_than_a_chunk_equals_loop_and_continuation():
 
 
 def test_extract_demos_scores_captured_and_performed_alike():
-    from lfo.capture.trajectory import Demonstration
+    from lfo.core.demonstration import Demonstration
     from lfo.features import extract_demos
 
     performed = Demonstration(start=[[0.0, 0.0, 0.0], [0.4, 0.1, 0.3]], steps=[Step(1, (0.1, 0.1, 0.0))], moving=1,

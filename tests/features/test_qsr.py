@@ -8,12 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core.constants import BLOCK_SIZE
 from lfo.features import qsr
 from lfo.features.qsr import QSRParams, relations
 from lfo.utils.errors import InputError
-
-from . import qsrlib_reference as ref
+from tests.helpers import qsrlib_reference as ref
 
 BS = BLOCK_SIZE
 SPEED = 0.01  # m/frame, a brisk slide (0.3 m/s at 30 fps)

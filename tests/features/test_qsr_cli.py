@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from lfo.capture.trajectory import Demonstration, Step, save_trajectories
+from lfo.core.demonstration import Demonstration, Step, save_trajectories
 
 REPO = Path(__file__).resolve().parents[2]
 CARDIR = {"n", "ne", "e", "se", "s", "sw", "w", "nw", "eq"}

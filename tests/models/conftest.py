@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from handmade import make_demos  # noqa: E402
+from tests.helpers.handmade import make_demos
 
 TINY = {"hidden": 16}
 TINY_TRAIN = {"max_epochs": 3, "batches_per_epoch": 4, "patience": 3}

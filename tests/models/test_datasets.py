@@ -3,12 +3,23 @@
 import numpy as np
 import pytest
 
-from handmade import make_demo, make_demos
-from lfo.actions import ACTIONS
-from lfo.capture.trajectory import Demonstration, Step
-from lfo.models.datasets import (NONE, SCALE_FLOOR, scaled_demos, check_poses, classifier_sequences, progress_sequences, ramp, span_frames,
-                                 sparsify, split_by_demo, time_warp)
+from lfo.core.actions import ACTIONS
+from lfo.core.demonstration import Demonstration, Step
+from lfo.models.datasets import (
+    NONE,
+    SCALE_FLOOR,
+    check_poses,
+    classifier_sequences,
+    progress_sequences,
+    ramp,
+    scaled_demos,
+    span_frames,
+    sparsify,
+    split_by_demo,
+    time_warp,
+)
 from lfo.utils.errors import InputError
+from tests.helpers.handmade import make_demo, make_demos
 
 
 def test_ramp_is_zero_before_one_after_and_linear_inside():

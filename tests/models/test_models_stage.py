@@ -2,15 +2,14 @@
 
 import json
 
+import numpy as np
 import pytest
 
-import numpy as np
-
-from handmade import make_demo, make_demos
 from lfo.models.classifier import ActionClassifier
 from lfo.models.progress import ProgressModel
 from lfo.stages.models import run_models_stage
 from lfo.utils.errors import InputError
+from tests.helpers.handmade import make_demo, make_demos
 
 TINY_CFG = {"hidden": 16, "classifier_hidden": 16, "max_epochs": 2, "batches_per_epoch": 3, "rigid": 0,
             "warps": [], "all_actions": True}

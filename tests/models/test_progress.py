@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import torch
 
-from handmade import make_demo
-from lfo.capture.trajectory import Demonstration, Step
+from lfo.core.demonstration import Demonstration, Step
 from lfo.models import persistence
 from lfo.models.progress import ProgressModel, train_progress
 from lfo.utils.errors import InputError
+from tests.helpers.handmade import make_demo
 
 
 def test_progress_is_per_frame_in_unit_interval_and_final_is_the_last(tiny_progress, demos):

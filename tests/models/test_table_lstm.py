@@ -5,10 +5,10 @@ import pytest
 import torch
 from torch import nn
 
-from handmade import make_demo
 from lfo.models import table_lstm
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.progress import ProgressModel, build_net
+from tests.helpers.handmade import make_demo
 
 
 def _lstms(k: int, n_in: int, hidden: int, seed: int = 0) -> list[nn.LSTM]:

@@ -7,7 +7,7 @@ cached) and reads the synthetic sessions, and trains a small progress model and 
 import numpy as np
 import pytest
 
-from lfo.actions import ACTIONS
+from lfo.core.actions import ACTIONS
 from lfo.models.classifier import train_classifier
 from lfo.models.datasets import split_by_demo
 from lfo.models.progress import train_progress
@@ -22,8 +22,8 @@ SMALL_DATA = {"rigid": 1, "warps": [1.6]}
 
 @pytest.fixture(scope="module")
 def split():
-    from lfo.capture.default_data import default_dataset
     from lfo.capture.demos import load_captures
+    from lfo.synth.default_data import default_dataset
 
     demos = load_captures(default_dataset(0), margin=15).demos
     assert {d.action for d in demos} == set(ACTIONS)

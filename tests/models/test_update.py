@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from handmade import make_demo
 from lfo.models.progress import ProgressModel
 from lfo.models.update import update
 from lfo.utils.errors import InputError
+from tests.helpers.handmade import make_demo
 
 
 @pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
@@ -42,7 +42,7 @@ def test_update_without_ratings_is_refused(tiny_progress, tmp_path):
 
 def test_a_performed_trajectory_ramps_to_one_at_its_last_frame_at_the_models_speed():
     """Agent output (steps, no span) is interpolated at the model's speed; its ramp must end there."""
-    from lfo.capture.trajectory import Demonstration, Step
+    from lfo.core.demonstration import Demonstration, Step
     from lfo.models.update import rated_sequences
 
     start = np.array([[0.0, 0.0, 0.0], [0.4, 0.0, 0.0]])

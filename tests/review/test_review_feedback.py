@@ -14,8 +14,8 @@ pytestmark = pytest.mark.slow
 
 def ring_demo(sweep: float, rng):
     """Slide A along a circle around B through ``sweep`` radians (2 pi = all the way around)."""
-    from lfo.actions import sentence_for
-    from lfo.capture.trajectory import Demonstration, Step
+    from lfo.core.actions import sentence_for
+    from lfo.core.demonstration import Demonstration, Step
 
     b = rng.uniform(-0.2, 0.2, size=2)
     a0, r = rng.uniform(-np.pi, np.pi), 0.35

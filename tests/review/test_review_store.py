@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from lfo.review.sample import make_sample_clips
-from lfo.review.store import (MIGRATIONS, SCHEMA_VERSION, NotFound, Store, Unauthorized,
-                              demonstration_from_step)
+from lfo.review.store import MIGRATIONS, SCHEMA_VERSION, NotFound, Store, Unauthorized, demonstration_from_step
 from lfo.utils.errors import InputError
 
 
@@ -251,7 +250,7 @@ def test_feedback_sets_from_grades_and_wrong_step_marks(store):
 
 
 def test_demonstration_from_step_keeps_the_tail(store):
-    from lfo.capture.trajectory import Demonstration
+    from lfo.core.demonstration import Demonstration
 
     demo = Demonstration.from_json(store.clip("around-000-v1")["trajectory"])
     tail = demonstration_from_step(demo, 2)

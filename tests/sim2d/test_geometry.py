@@ -7,7 +7,7 @@ import pytest
 from shapely.geometry import MultiPoint, Polygon
 from shapely.ops import unary_union
 
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
 from lfo.sim2d import geometry
 
 BS = 0.1524

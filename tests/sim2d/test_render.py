@@ -1,7 +1,7 @@
 import imageio.v2 as imageio
 import numpy as np
 
-from lfo.capture.trajectory import Step
+from lfo.core.demonstration import Step
 from lfo.sim2d import Sim2D
 from lfo.sim2d.render import MOVER_RGB, STATIC_RGB, render_frame, write_clip
 

@@ -1,10 +1,9 @@
 import numpy as np
 import pytest
 
-from lfo.capture.configs import Layout
-from lfo.capture.trajectory import Demonstration, Step, interpolate_steps
-from lfo.sim2d import Sim2D, Table, measure_speed, random_layouts
-from lfo.sim2d import geometry
+from lfo.core.demonstration import Demonstration, Step, interpolate_steps
+from lfo.core.layouts import Layout
+from lfo.sim2d import Sim2D, Table, geometry, measure_speed, random_layouts
 
 BS = 0.1524
 

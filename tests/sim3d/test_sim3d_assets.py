@@ -14,6 +14,7 @@ from lfo.sim3d import scene as scene_mod
 from lfo.sim3d.scene import ASSETS_DIR, Scene, build_scene, compile_model
 from lfo.utils.errors import InputError
 
+# isort: split
 import mujoco  # noqa: E402  (after lfo.sim3d: MUJOCO_GL is chosen there)
 
 SCENES = sorted(ASSETS_DIR.glob("*/scene*.xml"))

@@ -11,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lfo.envs  # noqa: F401  (registers the envs)
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.angles import wrap_quarter
 from lfo.evaluate.rules import RuleProgress, evaluate
 from lfo.sim2d import Sim2D, Table
 from lfo.sim2d.table import random_layouts

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Step, wrap_quarter
+from lfo.core.angles import wrap_quarter
+from lfo.core.demonstration import Step
 from lfo.sim3d.physics import execute_plan
 from lfo.sim3d.scene import Scene
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Step
+from lfo.core.demonstration import Step
 from lfo.sim3d.physics import execute_plan
 from lfo.sim3d.render import Renderer, caption, render_states, topdown, write_clip
 from lfo.sim3d.scene import Scene

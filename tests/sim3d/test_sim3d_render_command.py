@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfo.capture.trajectory import Demonstration
+from lfo.core.demonstration import Demonstration
 from lfo.sim2d import Sim2D, Table, random_layouts
 
 REPO = Path(__file__).resolve().parents[2]

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from lfo.capture.demos import load_captures
-from lfo.capture.synth import simulate_session, write_synthetic_session
 from lfo.sim3d.fit import camera_from_frame, fit_scene, states_of
 from lfo.sim3d.render import Renderer
+from lfo.synth.sessions import simulate_session, write_synthetic_session
 from lfo.utils.errors import InputError
 
 REPO = Path(__file__).resolve().parents[2]

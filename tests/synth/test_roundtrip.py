@@ -11,8 +11,8 @@ import pytest
 
 demos_module = pytest.importorskip("lfo.capture.demos", reason="lfo.capture.demos (the capture reader) is absent")
 
-from lfo.actions import ACTIONS  # noqa: E402
-from lfo.capture.synth import compare_to_truth, generate_dataset  # noqa: E402
+from lfo.core.actions import ACTIONS  # noqa: E402
+from lfo.synth.sessions import compare_to_truth, generate_dataset  # noqa: E402
 
 
 @pytest.fixture(scope="module")

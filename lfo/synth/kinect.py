@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.capture import constants
-from lfo.capture.constants import BLOCK_SIZE
+from lfo.core import constants
+from lfo.core.constants import BLOCK_SIZE
 
 #: Side of the square glyph on each cube face (metres). The real corners' edges measure
 #: 0.0877 m (median over the SlideAround session); the capture reader may define it centrally.

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE, GLYPH_SIDE, TABLE_SIDE
+from lfo.core.constants import BLOCK_SIZE, GLYPH_SIDE, TABLE_SIDE
 
 NAMES = ("Shell", "Stella Artois")
 CAMERA_T = np.array([0.2, -1.3, 0.8])  # camera centre in the table frame

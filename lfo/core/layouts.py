@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE, TABLE_EXTENT
+from lfo.core.constants import BLOCK_SIZE, TABLE_EXTENT
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
 

@@ -1,7 +1,7 @@
 """Synthetic RGB-D captures: render the scripted performer, detect the markers, lift them to 3-D.
 
 The capture path on images rather than numbers. For each frame of a scripted session
-(:mod:`lfo.capture.performer`, true table-frame poses), the scene is posed kinematically — the
+(:mod:`lfo.synth.performer`, true table-frame poses), the scene is posed kinematically — the
 cubes at their poses (a cube the performer lifted off the table is out of view), the hand on
 the cube it holds (so it hides the top marker and part of the sides, as a real hand does) — and
 the Kinect's colour camera renders a colour image and a registered depth image. Then, as a
@@ -13,12 +13,12 @@ capture tool would:
    the face's plane to them; intersect each corner's viewing ray with that plane;
 3. express the corners in Kinect camera space (x left, y up, z forward), ordered so that
    ``(c1 - c0) x (c2 - c1)`` is the face's outward normal, as in the real files;
-4. write an ECAT ``files.param`` (:mod:`lfo.capture.ecat_writer`) with every detected face under
+4. write an ECAT ``files.param`` (:mod:`lfo.synth.ecat_writer`) with every detected face under
    its block, the session's table polygon and annotations.
 
 Marker ids name the block and face (``assets/mjcf/cube/markers.json``); each face is written with
 the real cube's glyph code for that face (top/bottom -> the top glyph, +-x -> the +x glyph,
-+-y -> the +y glyph, from :mod:`lfo.capture.kinect`), so :mod:`lfo.capture` verifies and reads
++-y -> the +y glyph, from :mod:`lfo.synth.kinect`), so :mod:`lfo.capture` verifies and reads
 the rendered sessions exactly as it reads real ones.
 """
 
@@ -27,18 +27,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from lfo.sim3d import gl  # noqa: F401  (sets MUJOCO_GL before mujoco loads)
 
+# isort: split
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
+import numpy as np
 
-from lfo.capture.constants import BLOCK_SIZE  # noqa: E402
-from lfo.capture.kinect import NoiseModel  # noqa: E402
+from lfo.core.constants import BLOCK_SIZE  # noqa: E402
 from lfo.sim3d.physics import GRIP_CLEARANCE  # noqa: E402
 from lfo.sim3d.render import Renderer  # noqa: E402
 from lfo.sim3d.scene import CameraPose, Scene, load_markers  # noqa: E402
+from lfo.synth.kinect import NoiseModel  # noqa: E402
 from lfo.utils.errors import InputError  # noqa: E402
 
 #: Face of the cube texture -> face of the real cube whose glyph code it is written with.
@@ -194,7 +194,8 @@ def marker_faces() -> dict[int, tuple[int, str]]:
 
 def glyph_codes(names, markers: dict | None = None) -> list[dict[str, np.ndarray]]:
     """Per block, texture face -> the real cube's 25-bit glyph code for that face."""
-    from lfo.capture.kinect import face_glyphs, load_markers as load_glyphs
+    from lfo.synth.kinect import face_glyphs
+    from lfo.synth.kinect import load_markers as load_glyphs
 
     markers = markers or load_glyphs()
     out = []
@@ -212,7 +213,7 @@ def render_session(session, folder, rng: np.random.Generator, width: int = 640, 
     """Render a scripted session as RGB-D frames, detect its markers and write ``files.param``.
 
     Args:
-        session: a :class:`lfo.capture.synth.SyntheticSession` (script, camera, table, annotations).
+        session: a :class:`lfo.synth.sessions.SyntheticSession` (script, camera, table, annotations).
         folder: the session folder to write ``files.param`` into.
         rng: random generator for the depth noise.
         width, height: rendered image size.
@@ -222,7 +223,7 @@ def render_session(session, folder, rng: np.random.Generator, width: int = 640, 
     Returns:
         The ``files.param`` path.
     """
-    from lfo.capture.ecat_writer import BlockRecord, SessionRecord, write_session
+    from lfo.synth.ecat_writer import BlockRecord, SessionRecord, write_session
 
     script = session.script
     camera = CameraPose.from_kinect(session.camera.position, session.camera.rotation)

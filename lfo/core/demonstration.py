@@ -20,28 +20,18 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from lfo.actions import parse_action
-from lfo.capture.constants import BLOCK_SIZE, DEFAULT_SPEED, FPS, TABLE_EXTENT
+from lfo.core.actions import parse_action
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import BLOCK_SIZE, DEFAULT_SPEED, FPS, TABLE_EXTENT
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.trajectory/1"
-HALF_PI = math.pi / 2
 
 _KNOWN_KEYS = {
     "format", "action", "sentence", "block_size", "table", "moving", "start", "steps", "planner",
     "sim", "seconds", "frames", "fps", "source", "names", "speed",
 }
-
-
-def wrap_pi(a):
-    """Wrap an angle (or array of angles) into [-pi, pi): the signed turn between two bearings."""
-    return (np.asarray(a, dtype=float) + math.pi) % (2 * math.pi) - math.pi
-
-
-def wrap_quarter(theta):
-    """Wrap a yaw (or array of yaws) into [-pi/4, pi/4): a square's yaw is only defined mod pi/2."""
-    return (np.asarray(theta, dtype=float) + math.pi / 4) % HALF_PI - math.pi / 4
 
 
 @dataclass

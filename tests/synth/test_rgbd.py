@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from lfo.capture.constants import BLOCK_SIZE
-from lfo.sim3d.rgbd import MarkerCamera, glyph_codes, marker_faces, pose_scene
+from lfo.core.constants import BLOCK_SIZE
 from lfo.sim3d.scene import CameraPose, Scene
+from lfo.synth.rgbd import MarkerCamera, glyph_codes, marker_faces, pose_scene
 
 
 def test_one_frame_lifts_faces_onto_the_cubes():
@@ -50,7 +50,7 @@ def test_glyph_codes_cover_every_face():
 def test_rendered_session_round_trip(tmp_path):
     from lfo.capture.demos import load_captures
     from lfo.capture.ecat import read_session
-    from lfo.capture.synth import compare_to_truth, generate_dataset
+    from lfo.synth.sessions import compare_to_truth, generate_dataset
 
     [path] = generate_dataset(tmp_path, n_per_action=1, seed=4, mode="rendered", actions=["past"])
     truth = json.loads((path.parent / "truth.json").read_text())

@@ -10,14 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfo.actions import ACTIONS, parse_sentence
-from lfo.capture.constants import BLOCK_SIZE, TABLE_SIDE
-from lfo.capture.default_data import VERSION, default_dataset
 from lfo.capture.ecat import read_session
-from lfo.capture.kinect import GLYPH_SIDE, MARKERS, KinectCamera, glyph_corners
-from lfo.capture.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_session, squares_overlap
-from lfo.capture.synth import ACTION_FOLDERS, generate_dataset, main, runs_to_mask, simulate_session
-from lfo.capture.trajectory import wrap_quarter
+from lfo.core.actions import ACTIONS, parse_sentence
+from lfo.core.angles import wrap_quarter
+from lfo.core.constants import BLOCK_SIZE, TABLE_SIDE
+from lfo.sim2d.geometry import overlap
+from lfo.synth.__main__ import main
+from lfo.synth.default_data import VERSION, default_dataset
+from lfo.synth.kinect import GLYPH_SIDE, MARKERS, KinectCamera, glyph_corners
+from lfo.synth.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_session
+from lfo.synth.sessions import ACTION_FOLDERS, generate_dataset, runs_to_mask, simulate_session
 from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 
@@ -191,7 +193,7 @@ def test_noise_kinds(sessions):
 def test_fast_writer_writes_what_elementtree_writes(sessions):
     from dataclasses import replace
 
-    from lfo.capture.ecat_writer import AnnotationRecord, SessionRecord, session_text, session_tree
+    from lfo.synth.ecat_writer import AnnotationRecord, SessionRecord, session_text, session_tree
 
     s = sessions["past"]
     rec = s.record()
@@ -234,7 +236,7 @@ def test_action_geometry(action, sessions):
     s = sessions[action]
     poses, lifted = s.script.poses, s.script.lifted
     free = ~lifted.any(1)
-    assert not squares_overlap(poses[free, 0], poses[free, 1], B).any()  # cubes never interpenetrate
+    assert not overlap(poses[free, 0], poses[free, 1], B, tol=-0.002).any()  # cubes never interpenetrate
     assert np.abs(poses[..., :2]).max() < TABLE_SIDE / 2 - B / 2  # and stay on the table
     perfs = s.script.performances
     assert {p.moving for p in perfs} == {0, 1}
@@ -335,7 +337,7 @@ def test_command(tmp_path, capsys):
 
 
 def test_seen_frames_read_back_from_a_file(tmp_path, sessions):
-    from lfo.capture.synth import _seen_in_file, write_synthetic_session
+    from lfo.synth.sessions import _seen_in_file, write_synthetic_session
 
     s = sessions["closer"]
     path = write_synthetic_session(tmp_path / "s", s)

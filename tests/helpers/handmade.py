@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from lfo.actions import ACTIONS, sentence_for
-from lfo.capture.constants import BLOCK_SIZE
-from lfo.capture.trajectory import Demonstration
+from lfo.core.actions import ACTIONS, sentence_for
+from lfo.core.constants import BLOCK_SIZE
+from lfo.core.demonstration import Demonstration
 
 MARGIN = 15
 

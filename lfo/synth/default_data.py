@@ -14,7 +14,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from lfo.capture.synth import generate_dataset
+from lfo.synth.sessions import generate_dataset
 
 VERSION = 2  # 2: "around" starts 1.6-3.3 block sizes off (was 1.6-2.6), as people did (1.4-3.3)
 #: Performances per action in the default set (one session per action, as the real ones).

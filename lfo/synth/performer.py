@@ -10,7 +10,7 @@ that layout does not suit the next performance, after an unannotated reset in wh
 performer re-arranges the blocks.
 
 Everything here is true geometry in the table frame (metres, radians, full yaw, not wrapped
-mod pi/2, because which glyph faces the camera depends on it); :mod:`lfo.capture.kinect`
+mod pi/2, because which glyph faces the camera depends on it); :mod:`lfo.synth.kinect`
 turns it into what a camera would record.
 """
 
@@ -22,8 +22,9 @@ from typing import Callable
 
 import numpy as np
 
-from lfo.actions import parse_action
-from lfo.capture.constants import BLOCK_SIZE, FPS, TABLE_SIDE
+from lfo.core.actions import parse_action
+from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_SIDE
+from lfo.sim2d.geometry import overlap
 
 #: Geometry each action's performances satisfy, in block sizes (checked by the tests).
 AROUND_MIN_SWEEP_DEG = 320.0  # the mover's bearing around the static block covers at least this
@@ -81,34 +82,6 @@ class ScriptedSession:
 
 # ---------------------------------------------------------------------------------------------
 # geometry helpers
-
-
-def square_corners(poses: np.ndarray, size: float) -> np.ndarray:
-    """Footprint corners (..., 4, 2) of squares at poses (..., 3)."""
-    poses = np.asarray(poses, float)
-    c, s = np.cos(poses[..., 2]), np.sin(poses[..., 2])
-    h = size / 2
-    local = np.array([[-h, -h], [h, -h], [h, h], [-h, h]])
-    x = poses[..., None, 0] + c[..., None] * local[:, 0] - s[..., None] * local[:, 1]
-    y = poses[..., None, 1] + s[..., None] * local[:, 0] + c[..., None] * local[:, 1]
-    return np.stack([x, y], axis=-1)
-
-
-def squares_overlap(a: np.ndarray, b: np.ndarray, size: float, gap: float = 0.002) -> np.ndarray:
-    """Whether squares at poses ``a`` (N, 3) and ``b`` (N, 3) or (3,) come closer than ``gap``.
-
-    Separating-axis test over the four edge normals; vectorised over N.
-    """
-    a = np.atleast_2d(np.asarray(a, float))
-    b = np.broadcast_to(np.asarray(b, float), a.shape)
-    ca, cb = square_corners(a, size), square_corners(b, size)
-    overlap = np.ones(len(a), bool)
-    for theta in (a[:, 2], a[:, 2] + math.pi / 2, b[:, 2], b[:, 2] + math.pi / 2):
-        axis = np.stack([np.cos(theta), np.sin(theta)], axis=-1)[:, None, :]
-        pa, pb = (ca * axis).sum(-1), (cb * axis).sum(-1)
-        separated = (pa.min(1) >= pb.max(1) + gap) | (pb.min(1) >= pa.max(1) + gap)
-        overlap &= ~separated
-    return overlap
 
 
 def bezier(points: np.ndarray, n: int = 200) -> np.ndarray:
@@ -231,7 +204,7 @@ class Performer:
 
     def _ok_motion(self, moving_poses: np.ndarray, static_pose: np.ndarray, gap: float = 0.002) -> bool:
         return self._ok_positions(moving_poses[:, :2]) and not np.any(
-            squares_overlap(moving_poses, static_pose, self.block_size, gap)
+            overlap(moving_poses, static_pose, self.block_size, tol=-gap)
         )
 
     # -- layouts --------------------------------------------------------------------------------
@@ -261,7 +234,7 @@ class Performer:
             mover = np.array([*mover_xy, self.set_down_yaw(mover_xy)])
             if not self._ok_positions(np.stack([static[:2], mover_xy])):
                 continue
-            if squares_overlap(mover, static, b, gap=0.02)[0]:
+            if overlap(mover, static, b, tol=-0.02):
                 continue
             layout = np.empty((2, 3))
             layout[moving], layout[1 - moving] = mover, static
@@ -396,8 +369,7 @@ class Performer:
     def can_reset(self, current: np.ndarray, target: np.ndarray) -> bool:
         """Whether one block can go to its new place while the other still stands at its old one."""
         b = self.block_size
-        return not (squares_overlap(target[0], current[1], b, gap=0.01)[0]
-                    and squares_overlap(target[1], current[0], b, gap=0.01)[0])
+        return not (overlap(target[0], current[1], b, tol=-0.01) and overlap(target[1], current[0], b, tol=-0.01))
 
     def reset_moves(self, current: np.ndarray, target: np.ndarray) -> tuple[list[np.ndarray], list[bool]]:
         """Unannotated re-arrangement: per block that moves, its frames (T, 2, 3) and lifted flag.
@@ -408,7 +380,7 @@ class Performer:
         segments, lifted = [], []
         poses = current.copy()
         order = [0, 1] if self.rng.random() < 0.5 else [1, 0]
-        if squares_overlap(target[order[0]], current[order[1]], self.block_size, gap=0.01)[0]:
+        if overlap(target[order[0]], current[order[1]], self.block_size, tol=-0.01):
             order = order[::-1]
         for i in order:
             if np.allclose(poses[i], target[i]):
@@ -419,7 +391,7 @@ class Performer:
                 path = self._curve(poses[i, :2], target[i, :2], bend=0.25)
                 s = np.linspace(0, 1, 80)
                 test = np.column_stack([follow(path, s), poses[i, 2] + (target[i, 2] - poses[i, 2]) * s])
-                if not np.any(squares_overlap(test, other, self.block_size)) and self._ok_positions(test[:, :2]):
+                if not np.any(overlap(test, other, self.block_size, tol=-0.002)) and self._ok_positions(test[:, :2]):
                     best = path
                     break
             n = max(10, int(path_length(best if best is not None else np.stack([poses[i, :2], target[i, :2]]))
@@ -443,7 +415,7 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
     """Script one session: ``n`` performances of ``action`` one after another.
 
     Args:
-        action: one of :data:`lfo.actions.ACTIONS` (aliases accepted).
+        action: one of :data:`lfo.core.actions.ACTIONS` (aliases accepted).
         n: number of performances (>= 1).
         rng: random generator; the session is a pure function of its state.
         block_size, table_side, fps: the set-up.
@@ -524,5 +496,4 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
     return ScriptedSession(np.concatenate(frames), np.concatenate(hand), np.concatenate(lifted), performances)
 
 
-__all__ = ["Performance", "Performer", "ScriptedSession", "perform_session", "squares_overlap",
-           "square_corners", "bezier", "min_jerk", "speed_profile"]
+__all__ = ["Performance", "Performer", "ScriptedSession", "perform_session", "bezier", "min_jerk", "speed_profile"]

@@ -1,0 +1,1 @@
+"""Helpers the tests share: hand-made demonstrations, ECAT fixtures, synthetic event recordings, a QSRLib reference."""
