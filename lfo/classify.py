@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from lfo.core.demonstration import load_trajectories
 from lfo.models.classifier import ActionClassifier
-from lfo.models.cli_support import model_folder, run_task_command, task_action, user_path
+from lfo.pipeline.artifacts import model_folder
+from lfo.pipeline.commands import run_task_command, task_action, user_path
 from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 

@@ -9,8 +9,9 @@ Captured trajectories (frames, no steps) list the value at every frame.
 from __future__ import annotations
 
 from lfo.core.demonstration import Demonstration, load_trajectories
-from lfo.models.cli_support import model_folder, run_task_command, task_action, user_path
 from lfo.models.progress import ProgressModel
+from lfo.pipeline.artifacts import model_folder
+from lfo.pipeline.commands import run_task_command, task_action, user_path
 from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 

@@ -10,146 +10,28 @@ Everything lands in ``artifacts/<task>/`` (``artifacts=DIR`` overrides), with th
 from __future__ import annotations
 
 import sys
-import time
-from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from lfo.utils.atomic import write_text
 from lfo.utils.cli import CONFIG_DIR, compose_config, fail
 from lfo.utils.errors import InputError
 
-STAGES = ("models", "agents", "all")
-#: Named embedded data sets (``data=rendered``); anything else is a path.
-DEFAULT_DATA = {"synthetic": "geometric", "rendered": "rendered"}
 
-
-def artifacts_dir(cfg: DictConfig) -> Path:
-    """Where this run's models and reports go: ``artifacts=`` or ``artifacts/<task>/`` (per job in a sweep)."""
-    if cfg.artifacts:
-        return Path(cfg.artifacts)
+def _multirun() -> bool:
     try:
-        multirun = HydraConfig.get().mode.name == "MULTIRUN"
-    except ValueError:  # not under @hydra.main (tests call train() with a composed config)
-        multirun = False
-    return Path("artifacts") / (f"multirun/{cfg.task.name}-seed{cfg.seed}" if multirun else cfg.task.name)
-
-
-def load_demonstrations(data: str | None, seed: int):
-    """Demonstrations from ``data`` (ECAT sessions) or from the embedded synthetic default set.
-
-    ``data`` null/``synthetic`` = the fast geometric set; ``rendered`` = the set rendered in
-    MuJoCo and read back through cv2.aruco (generated once, then cached).
-    """
-    from lfo.capture.demos import load_captures
-    from lfo.synth.default_data import default_dataset
-
-    if not data or data in DEFAULT_DATA:
-        path = default_dataset(seed=0, mode=DEFAULT_DATA.get(data, "geometric"))
-    else:
-        path = Path(data)
-    if not path.exists():
-        raise InputError("no such file or folder", path)
-    result = load_captures(path)
-    if not result.demos:
-        raise InputError("no annotated demonstrations found", path)
-    return path, result
-
-
-def train(cfg: DictConfig) -> dict:
-    """Run the configured stages; return the summary that is also written to ``summary.json``."""
-    from lfo.core.actions import parse_action
-    from lfo.utils.atomic import write_json
-    from lfo.utils.seeding import seed_everything, set_threads
-
-    if cfg.stage not in STAGES:
-        raise InputError(f"stage={cfg.stage!r}: expected one of {', '.join(STAGES)}")
-    out = artifacts_dir(cfg)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
-    seed_everything(cfg.seed)
-    set_threads(cfg.get("threads", 1))
-    t0 = time.perf_counter()
-    summary: dict = {"task": cfg.task.name, "seed": cfg.seed, "artifacts": str(out)}
-
-    if cfg.task.name == "events":
-        from lfo.stages.events import run_events_stage
-
-        if not cfg.data:
-            raise InputError("task=events needs data=DIR (e.g. data=../shared/data/ecat_learning)")
-        summary["events"] = run_events_stage(Path(cfg.data), OmegaConf.to_container(cfg.task, resolve=True), out, cfg.seed)
-    else:
-        action = parse_action(cfg.task.action)
-        data_path, captures = load_demonstrations(cfg.data, cfg.seed)
-        summary["data"] = {"path": str(data_path), "demonstrations": len(captures.demos)}
-        if cfg.stage in ("models", "all"):
-            from lfo.stages.models import run_models_stage
-
-            summary["models"] = run_models_stage(
-                captures.demos, action, cfg.features, OmegaConf.to_container(cfg.model, resolve=True), out, cfg.seed)
-        if cfg.stage in ("agents", "all"):
-            from lfo.models.progress import ProgressModel
-            from lfo.stages.agents import run_agents_stage
-
-            model_dir = out / "progress"
-            if not (model_dir / "model.json").exists():
-                raise InputError("no trained progress model here; run stage=models (or stage=all) first", model_dir)
-            agent_cfg = OmegaConf.to_container(cfg.agent, resolve=True)
-            agent_cfg["demonstrations"] = captures.demos
-            summary["agents"] = run_agents_stage(action, ProgressModel.load(model_dir), agent_cfg, out, cfg.seed)
-    summary["seconds"] = round(time.perf_counter() - t0, 2)
-    write_json(out / "summary.json", _plain(summary))
-    print_summary(summary)
-    return summary
-
-
-def _plain(obj):
-    """Drop what JSON cannot hold (arrays become lists, objects their repr)."""
-    import numpy as np
-
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if obj is None or isinstance(obj, (str, int, float, bool)):
-        return obj
-    return repr(obj)
-
-
-def headline(stage: dict) -> dict:
-    """A stage's headline figures: its own ``headline``, else its ``targets`` (value, target, met)."""
-    if stage.get("headline"):
-        return stage["headline"]
-    out = {}
-    for key, t in (stage.get("targets") or {}).items():
-        if isinstance(t, dict) and "value" in t:
-            out[f"{key} (target {t.get('target')})"] = f"{t['value']:.3g} {'met' if t.get('met') else 'NOT met'}"
-    return out
-
-
-def print_summary(summary: dict) -> None:
-    """The closing table a user reads: the headline figure of each stage."""
-    rows = [("task", summary["task"]), ("artifacts", summary["artifacts"])]
-    if "data" in summary:
-        rows.append(("demonstrations", summary["data"]["demonstrations"]))
-    for stage in ("models", "agents", "events"):
-        for key, value in headline(summary.get(stage) or {}).items():
-            rows.append((f"{stage}: {key}", value))
-    rows.append(("seconds", summary["seconds"]))
-    width = max(len(str(k)) for k, _ in rows)
-    print("\n".join(f"{str(k):<{width}}  {v}" for k, v in rows))
+        return HydraConfig.get().mode.name == "MULTIRUN"
+    except ValueError:  # not under @hydra.main
+        return False
 
 
 @hydra.main(config_path=str(CONFIG_DIR), config_name="train", version_base="1.3")
 def _hydra_main(cfg: DictConfig) -> None:
+    from lfo.pipeline.train import print_summary, train
+
     try:
-        train(cfg)
+        print_summary(train(cfg, multirun=_multirun()))
     except InputError as exc:
         fail(str(exc))
 

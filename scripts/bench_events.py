@@ -20,7 +20,7 @@ import yaml
 from lfo.capture.ecat_learning import read_sessions
 from lfo.features.events import feature_names, session_features
 from lfo.models.events import EventHParams, EventModel, make_windows
-from lfo.stages.events import fold_split, session_folds
+from lfo.pipeline.stages.events import fold_split, session_folds
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -50,7 +50,7 @@ def main(argv: list[str]) -> dict:
 
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
-    from lfo.stages.models import split_config
+    from lfo.pipeline.stages.models import split_config
 
     cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
     if args.features is None:

@@ -78,7 +78,7 @@ def bench_render(frames: int = 40) -> dict:
 def bench_clips(n: int, out: Path) -> dict:
     from lfo.agents import make
     from lfo.evaluate.rules import RuleProgress
-    from lfo.render import render_batch
+    from lfo.pipeline.render import render_batch
     from lfo.sim2d import Sim2D, Table, random_layouts
 
     model, sim = RuleProgress("around"), Sim2D(Table())
@@ -86,12 +86,12 @@ def bench_clips(n: int, out: Path) -> dict:
     t0 = time.perf_counter()
     demos = [agent.perform(layout, model, sim, rng) for layout in random_layouts(n, 0)]
     t1 = time.perf_counter()
-    manifest = render_batch("around", out, demos, model, "rules")
+    clips = render_batch("around", out, demos, model, "rules")
     t2 = time.perf_counter()
-    frames = sum(c["frames"] for c in manifest["clips"])
+    frames = sum(c.frames for c in clips)
     return {"clips": n, "frames": frames, "planning_s": round(t1 - t0, 1), "physics_render_encode_s": round(t2 - t1, 1),
             "total_s": round(t2 - t0, 1), "frames_per_s": round(frames / (t2 - t1), 1),
-            "mean_evaluator": round(float(np.mean([c["evaluator"] for c in manifest["clips"]])), 3)}
+            "mean_evaluator": round(float(np.mean([c.evaluator for c in clips])), 3)}
 
 
 def bench_agreement(n: int) -> dict:

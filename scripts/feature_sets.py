@@ -3,7 +3,7 @@
 
 ``python scripts/feature_sets.py [--data DIR] [--out DIR] [--seed 0] [--sets qual,quant,both] [--as-cut]``
 
-For each feature set it runs the models stage (:func:`lfo.stages.models.run_models_stage`)
+For each feature set it runs the models stage (:func:`lfo.pipeline.stages.models.run_models_stage`)
 with ``all_actions`` (five progress models + the classifier) on the real captures
 (default ../shared/data/ecat, split by demonstration, 25% held out per action) and prints one
 markdown table: per action the median Spearman rho, the fraction of own-action demos with
@@ -77,7 +77,7 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from lfo.capture.demos import load_captures
-    from lfo.stages.models import run_models_stage
+    from lfo.pipeline.stages.models import run_models_stage
     from lfo.utils import atomic
 
     demos = load_captures(args.data, margin=15, hold_next_take=not args.as_cut).demos

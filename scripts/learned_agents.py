@@ -39,12 +39,14 @@ def main() -> None:
 
     set_threads(1)
     from lfo.capture.demos import load_captures
+    from lfo.evaluate.heldout import progress_metrics
+    from lfo.evaluate.positives import clean_positives, min_grades
     from lfo.evaluate.rules import RuleProgress, evaluate
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
-    from lfo.perform import perform_layouts
+    from lfo.pipeline.perform import perform_layouts
+    from lfo.pipeline.stages.models import split_config
     from lfo.sim2d import Table, random_layouts
-    from lfo.stages.models import clean_positives, min_grades, progress_metrics, split_config
 
     cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "tasks" / "model" / "lstm.yaml"))
     hyper, train_cfg, data_cfg = split_config(cfg)
@@ -56,7 +58,7 @@ def main() -> None:
         tr, te = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), split)
         train, test = [demos[i] for i in tr], [demos[i] for i in te]
         for action in args.actions.split(","):
-            own, _ = clean_positives(train, action, min_grades(cfg))
+            own, _ = clean_positives(train, action, min_grades(cfg.get("clean_positives")))
             model, _ = train_progress(own, action, args.features, hyper, train_cfg, data_cfg, seed,
                                       float(cfg.get("val_fraction", 0.1)), None, progress_bar=False)
             m = progress_metrics(model, test)

@@ -19,7 +19,7 @@ def lfo(*args, cwd, timeout=600):
 @pytest.fixture(scope="module")
 def data(tmp_path_factory):
     root = tmp_path_factory.mktemp("train")
-    r = lfo("lfo.synth.sessions", "out=data", "n=3", "seed=1", cwd=root)
+    r = lfo("lfo.synth", "out=data", "n=3", "seed=1", cwd=root)
     assert r.returncode == 0, r.stderr
     return root
 

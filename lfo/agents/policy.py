@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -18,6 +19,7 @@ from tqdm import tqdm
 
 from lfo.agents.base import Agent
 from lfo.envs.slide2d_v1 import Slide2DEnv
+from lfo.utils import atomic
 
 
 def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:
@@ -199,3 +201,12 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
     agent.value.load_state_dict(sd["value"])
     agent._model_id = id(model)
     return agent
+
+
+def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
+    """``folder/<name>.pt`` (the policy's and value's state dicts) beside ``<name>.json`` (its shape), atomically."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with atomic.atomic_path(folder / f"{name}.pt") as tmp:
+        torch.save(agent.state_dict(), tmp)
+    atomic.write_json(folder / f"{name}.json", {"agent": name, "discrete": agent.discrete, "hidden": agent.hidden,
+                                                 "max_moves": agent.max_moves, "seed": agent.seed})

@@ -11,12 +11,24 @@ on from is exactly that of its performed trajectory.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from lfo.agents.base import Episode
+from lfo.envs.slide2d_v1 import SETTLE
+
+__all__ = ["SETTLE", "Scored", "exact_many", "hold_last", "length_buckets", "score_many"]
+
+
+class Episode(Protocol):
+    """What scoring reads of an episode in play (:class:`lfo.agents.base.Episode` is one)."""
+
+    poses: np.ndarray
+    moving: int
+    model: object
+    sim: object
+    state: object
+
 
 # SETTLE (from lfo/Slide2D-v1, which reads its moves the same way; 6):
 # frames of rest after a candidate move before the search agents read its progress (0.2 s at

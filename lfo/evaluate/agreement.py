@@ -1,5 +1,6 @@
-"""Statistics of human ratings: mean grade and rater disparity, confusion and accuracy, Fleiss'
-kappa, A/B preference with a Wilson interval, and rank correlation with automatic scores.
+"""Statistics of human ratings: mean grade and rater disparity, confusion and accuracy, A/B
+preference with a Wilson interval, and rank correlation with automatic scores (Fleiss' kappa and
+the correlations themselves are in :mod:`lfo.evaluate.metrics`).
 
 Plain functions over plain data (lists, dicts, arrays), so the review app, reports and tests
 share one implementation. The dissertation's numbers these reproduce are in
@@ -15,6 +16,8 @@ from collections import defaultdict
 from typing import Hashable, Iterable, Mapping, Sequence
 
 import numpy as np
+
+from lfo.evaluate import metrics
 
 
 def rater_disparity(by_clip: Mapping[Hashable, Mapping[Hashable, float]]) -> float | None:
@@ -79,29 +82,6 @@ def accuracy(truth: Sequence[Hashable], answers: Sequence[Hashable], ignore: Ite
     return float(np.mean([t == a for t, a in pairs])) if pairs else None
 
 
-def fleiss_kappa(counts: np.ndarray | Sequence[Sequence[int]]) -> float | None:
-    """Fleiss' kappa from an (items x categories) table of how many raters chose each category.
-
-    Items may have different numbers of raters (each item's agreement uses its own n_i; items
-    with fewer than two raters are left out); with equal n this is Fleiss (1971) exactly.
-    None when fewer than one item has two raters or chance agreement is 1.
-    """
-    counts = np.asarray(counts, dtype=float)
-    if counts.ndim != 2:
-        raise ValueError(f"counts must be items x categories, got shape {counts.shape}")
-    n_i = counts.sum(axis=1)
-    counts, n_i = counts[n_i >= 2], n_i[n_i >= 2]
-    if len(counts) == 0:
-        return None
-    p_i = ((counts ** 2).sum(axis=1) - n_i) / (n_i * (n_i - 1))
-    p_bar = p_i.mean()
-    p_j = counts.sum(axis=0) / n_i.sum()
-    p_e = float((p_j ** 2).sum())
-    if math.isclose(p_e, 1.0):
-        return None
-    return float((p_bar - p_e) / (1 - p_e))
-
-
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float] | None:
     """Wilson score interval for a proportion (sensible at small n and near 0 or 1); None if n == 0."""
     if n <= 0:
@@ -124,23 +104,22 @@ def preference(wins: int, n: int, confidence: float = 0.95) -> dict:
             "ci": list(wilson_interval(wins, n, confidence)) if n else None, "confidence": confidence}
 
 
-def spearman(x: Sequence[float | None], y: Sequence[float | None]) -> dict:
-    """Spearman rank correlation over the pairs where both values are known.
+def correlation(x: Sequence[float | None], y: Sequence[float | None]) -> dict:
+    """Spearman's rho (:func:`lfo.evaluate.metrics.spearman`) and its p-value over the pairs where
+    both values are known.
 
     Returns {"rho", "p", "n"}; rho and p are None with fewer than 3 pairs or a constant side.
     """
     pairs = [(float(a), float(b)) for a, b in zip(x, y, strict=True)
              if a is not None and b is not None and math.isfinite(a) and math.isfinite(b)]
     n = len(pairs)
-    if n < 3:
+    a, b = np.array(pairs).T if n else (np.zeros(0), np.zeros(0))
+    rho = metrics.spearman(a, b) if n >= 3 else float("nan")
+    if not math.isfinite(rho):
         return {"rho": None, "p": None, "n": n}
     from scipy import stats
 
-    a, b = np.array(pairs).T
-    if np.ptp(a) == 0 or np.ptp(b) == 0:
-        return {"rho": None, "p": None, "n": n}
-    res = stats.spearmanr(a, b)
-    return {"rho": float(res.statistic), "p": float(res.pvalue), "n": n}
+    return {"rho": rho, "p": float(stats.spearmanr(a, b).pvalue), "n": n}
 
 
 def inter_rater_spearman(by_clip: Mapping[Hashable, Mapping[Hashable, float]]) -> dict:
@@ -152,7 +131,7 @@ def inter_rater_spearman(by_clip: Mapping[Hashable, Mapping[Hashable, float]]) -
     rhos = []
     for r1, r2 in itertools.combinations(sorted(by_rater, key=str), 2):
         shared = sorted(set(by_rater[r1]) & set(by_rater[r2]), key=str)
-        res = spearman([by_rater[r1][c] for c in shared], [by_rater[r2][c] for c in shared])
+        res = correlation([by_rater[r1][c] for c in shared], [by_rater[r2][c] for c in shared])
         if res["rho"] is not None:
             rhos.append(res["rho"])
     return {"rho": float(np.mean(rhos)) if rhos else None, "pairs": len(rhos)}

@@ -25,19 +25,9 @@ from fastapi.templating import Jinja2Templates
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from lfo.review import results as results_mod
-from lfo.review.store import (
-    COMMENT_REQUIRED,
-    MAX_COMMENT,
-    MAX_NAME,
-    Experiment,
-    InputError,
-    NotFound,
-    QueueItem,
-    Rater,
-    Store,
-    Unauthorized,
-    default_sentences,
-)
+from lfo.review.store import Experiment, NotFound, Rater, Store, Unauthorized
+from lfo.review.validation import COMMENT_REQUIRED, MAX_COMMENT, MAX_NAME, default_sentences
+from lfo.utils.errors import InputError
 
 HERE = Path(__file__).resolve().parent
 COOKIE = "lfo_rater"
@@ -74,9 +64,9 @@ class RequestGuard:
             length = headers.get(b"content-length")
             if scope["method"] in ("POST", "PUT", "PATCH"):
                 if length is None or not length.isdigit():
-                    return await _plain(send_logged, 411, b"a request body needs a Content-Length")
+                    return await _plain_response(send_logged, 411, b"a request body needs a Content-Length")
                 if int(length) > self.max_body:
-                    return await _plain(send_logged, 413, b"request body too large")
+                    return await _plain_response(send_logged, 413, b"request body too large")
             await self.app(scope, receive, send_logged)
         finally:
             client = scope.get("client") or ("-", 0)
@@ -85,7 +75,7 @@ class RequestGuard:
                      1000 * (time.perf_counter() - t0))
 
 
-async def _plain(send, code: int, body: bytes) -> None:
+async def _plain_response(send, code: int, body: bytes) -> None:
     await send({"type": "http.response.start", "status": code,
                 "headers": [(b"content-type", b"text/plain; charset=utf-8"), (b"content-length", str(len(body)).encode())]})
     await send({"type": "http.response.body", "body": body})
@@ -239,7 +229,7 @@ def create_app(store: Store) -> FastAPI:
     @app.get("/q/{queue_id}/{k}")
     def queue_video(request: Request, queue_id: int, k: int):
         rater = current_rater(request)
-        item = _queue_item(store, rater, queue_id)
+        item = store.queue_item(rater, queue_id)
         if not 0 <= k < len(item.shown):
             raise NotFound(f"no video {k} for this item")
         return _video(store.clip_file(item.shown[k]))
@@ -249,17 +239,6 @@ def create_app(store: Store) -> FastAPI:
         return _video(store.clip_file(clip_id))
 
     return app
-
-
-def _queue_item(store: Store, rater: Rater, queue_id: int) -> QueueItem:
-    if not 0 <= queue_id < 2**31:
-        raise NotFound(f"no queue item {queue_id} of yours")
-    row = store.db.execute("SELECT experiment_id FROM queue WHERE id = ? AND rater_id = ?",
-                           (queue_id, rater.id)).fetchone()
-    if row is None:
-        raise NotFound(f"no queue item {queue_id} of yours")
-    exp = store.experiment(int(row[0]))
-    return next(q for q in store.queue(rater, exp) if q.queue_id == queue_id)
 
 
 def _video(path: Path) -> FileResponse:

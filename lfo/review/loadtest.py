@@ -77,10 +77,11 @@ def load_clips(folder, answers: int) -> None:
 
 def check_store(db, acked: list[tuple[str, int, int]]) -> dict:
     """What the database holds against what was acknowledged: lost, duplicated, integrity."""
+    from lfo.review import sql
     from lfo.review.store import Store
 
     s = Store(db)
-    rows = s.db.execute("SELECT a.id, r.name, a.item_id FROM answers a JOIN raters r ON r.id = a.rater_id").fetchall()
+    rows = sql.answers_by_rater_name(s.db)
     stored = {(r["name"], r["item_id"], r["id"]) for r in rows}
     pairs = [(r["name"], r["item_id"]) for r in rows]
     out = {"rows": len(rows), "lost": len(set(acked) - stored), "duplicated": len(pairs) - len(set(pairs)),

@@ -15,8 +15,9 @@ from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 
 from lfo.core.actions import ACTIONS
-from lfo.evaluate import agreement
-from lfo.review.store import CHOICES, Store
+from lfo.evaluate import agreement, metrics
+from lfo.review.store import Store
+from lfo.review.validation import CHOICES
 
 FORMAT = "lfo.review-results/1"
 ANSWER_COLUMNS = ("answer_id", "experiment", "kind", "rater", "clip_a", "clip_b", "grade", "choice", "comment",
@@ -45,16 +46,16 @@ def _grade(rows: list[dict]) -> dict:
     clips = sorted(by_clip)
     mean = [sum(by_clip[c].values()) / len(by_clip[c]) for c in clips]
     correlation = {
-        "progress": agreement.spearman([meta[c]["progress"] for c in clips], mean),
-        "evaluator": agreement.spearman([meta[c]["evaluator"] for c in clips], mean),
+        "progress": agreement.correlation([meta[c]["progress"] for c in clips], mean),
+        "evaluator": agreement.correlation([meta[c]["evaluator"] for c in clips], mean),
     }
     per_action = {}
     for action in ACTIONS:
         idx = [i for i, c in enumerate(clips) if meta[c]["action"] == action]
         if idx:
             per_action[action] = {
-                "progress": agreement.spearman([meta[clips[i]]["progress"] for i in idx], [mean[i] for i in idx]),
-                "evaluator": agreement.spearman([meta[clips[i]]["evaluator"] for i in idx], [mean[i] for i in idx])}
+                "progress": agreement.correlation([meta[clips[i]]["progress"] for i in idx], [mean[i] for i in idx]),
+                "evaluator": agreement.correlation([meta[clips[i]]["evaluator"] for i in idx], [mean[i] for i in idx])}
     return {"n": len(grades), "groups": agreement.grade_summary(grades),
             "disparity": agreement.rater_disparity(by_clip),
             "inter_rater_spearman": agreement.inter_rater_spearman(by_clip),
@@ -78,7 +79,7 @@ def _which(rows: list[dict]) -> dict:
             "matrix": matrix.tolist(), "accuracy": agreement.accuracy(truth, chosen),
             "accuracy_without_none": agreement.accuracy(truth, chosen, ignore=("none",)),
             "chance": 1 / len(ACTIONS), "per_action": per_action,
-            "fleiss_kappa": agreement.fleiss_kappa(list(per_clip.values())) if per_clip else None,
+            "fleiss_kappa": metrics.fleiss_kappa(list(per_clip.values())) if per_clip else None,
             "clips": len(per_clip)}
 
 

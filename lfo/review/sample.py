@@ -16,9 +16,9 @@ from typing import Sequence
 import numpy as np
 
 from lfo.core.actions import sentence_for
+from lfo.core.clips import FORMAT
 from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_EXTENT
 from lfo.core.demonstration import Demonstration, Step
-from lfo.review.manifest import FORMAT
 from lfo.utils.atomic import write_json
 from lfo.utils.video import write_mp4
 

@@ -6,8 +6,9 @@ import imageio.v2 as imageio
 import pytest
 
 from lfo.core.demonstration import Demonstration, load_trajectories
+from lfo.evaluate.report import summary_table
 from lfo.evaluate.rules import RuleProgress
-from lfo.stages.agents import run_agents_stage, summary_table
+from lfo.pipeline.stages.agents import run_agents_stage
 
 
 @pytest.mark.slow
@@ -49,7 +50,7 @@ def test_stage_rejects_unknown_settings(tmp_path):
 
 
 def test_stage_accepts_the_agent_group_node():
-    from lfo.stages.agents import _stage_config
+    from lfo.pipeline.stages.agents import _stage_config
 
     cfg = _stage_config({"name": "lookahead_discrete", "params": {"width": 2}, "demonstrations": [1],
                          "n_layouts": 5})

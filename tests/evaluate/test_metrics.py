@@ -35,8 +35,9 @@ def test_kappas():
     counts = np.array([[0, 0, 0, 0, 14], [0, 2, 6, 4, 2], [0, 0, 3, 5, 6], [0, 3, 9, 2, 0], [2, 2, 8, 1, 1],
                        [7, 7, 0, 0, 0], [3, 2, 6, 3, 0], [2, 5, 3, 2, 2], [6, 5, 2, 1, 0], [0, 2, 2, 3, 7]])
     assert metrics.fleiss_kappa(counts) == pytest.approx(0.210, abs=1e-3)
-    with pytest.raises(ValueError):
-        metrics.fleiss_kappa(np.array([[1, 2], [1, 1]]))
+    # items with different numbers of raters use their own n_i: P_i = 1/3 and 0, P_e = 0.4^2 + 0.6^2
+    assert metrics.fleiss_kappa(np.array([[1, 2], [1, 1]])) == pytest.approx((1 / 6 - 0.52) / 0.48)
+    assert metrics.fleiss_kappa(np.array([[3, 0], [2, 0]])) is None  # chance agreement 1: undefined
 
 
 def test_summary_and_disparity():

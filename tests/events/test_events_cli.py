@@ -12,7 +12,7 @@ import pytest
 
 from lfo.capture.ecat_learning import SLOTS, read_sessions
 from lfo.models.events import EventHParams, EventModel, make_windows
-from lfo.stages.events import run_events_stage, session_folds
+from lfo.pipeline.stages.events import run_events_stage, session_folds
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = {"hidden": 16, "epochs": 20, "batch": 32, "lr": 0.005, "context": 5, "steps": 12, "session_steps": 8}

@@ -7,7 +7,7 @@ import pytest
 
 from lfo.models.classifier import ActionClassifier
 from lfo.models.progress import ProgressModel
-from lfo.stages.models import run_models_stage
+from lfo.pipeline.stages.models import run_models_stage
 from lfo.utils.errors import InputError
 from tests.helpers.handmade import make_demo, make_demos
 
@@ -79,8 +79,8 @@ def test_stage_refuses_empty_input(tmp_path):
 def test_positives_its_own_rule_rejects_are_left_out_of_that_action_only():
     import dataclasses
 
+    from lfo.evaluate.positives import clean_positives, min_grades
     from lfo.evaluate.rules import evaluate
-    from lfo.stages.models import clean_positives, min_grades
 
     rng = np.random.default_rng(4)
     arounds = [make_demo("around", rng) for _ in range(3)]
@@ -88,11 +88,11 @@ def test_positives_its_own_rule_rejects_are_left_out_of_that_action_only():
     others = [make_demo("closer", rng), make_demo("past", rng)]
     assert all(evaluate(d, "around") >= 0.5 for d in arounds) and evaluate(fake, "around") == 0.0
     demos = arounds + [fake] + others
-    keep, dropped = clean_positives(demos, "around", min_grades({"clean_positives": {"around": 0.5}}))
+    keep, dropped = clean_positives(demos, "around", min_grades({"around": 0.5}))
     assert len(keep) == len(demos) - 1 and all(d is not fake for d in keep) and len(dropped) == 1
     assert clean_positives(demos, "closer", {"around": 0.5}) == (demos, [])  # other actions: untouched
     assert clean_positives(demos, "around", {}) == (demos, [])
     with pytest.raises(InputError, match="clean_positives"):
-        min_grades({"clean_positives": {"around": "lots"}})
+        min_grades({"around": "lots"})
     with pytest.raises(InputError):
-        min_grades({"clean_positives": {"sideways": 0.5}})
+        min_grades({"sideways": 0.5})

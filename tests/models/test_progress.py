@@ -236,7 +236,7 @@ def test_ensemble_size_is_a_count_or_a_table_by_action():
 
 
 def test_the_config_passes_the_ensemble_and_departures_and_the_classifier_keeps_its_own():
-    from lfo.stages.models import classifier_hyper, split_config
+    from lfo.pipeline.stages.models import classifier_hyper, split_config
 
     cfg = {"hidden": 64, "ensemble": {"past": 3, "default": 1}, "departures": ["past"], "sweep": ["around"],
            "classifier_hidden": 32, "classifier_ensemble": 2}

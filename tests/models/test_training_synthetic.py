@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from lfo.core.actions import ACTIONS
+from lfo.evaluate.heldout import progress_metrics
 from lfo.models.classifier import train_classifier
 from lfo.models.datasets import split_by_demo
 from lfo.models.progress import train_progress
-from lfo.stages.models import progress_metrics
 
 pytestmark = pytest.mark.slow
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from lfo.evaluate import agreement
+from lfo.evaluate import agreement, metrics
 
 
 def test_rater_disparity_is_the_mean_absolute_difference_between_raters():
@@ -52,12 +52,12 @@ def test_fleiss_kappa_matches_the_worked_example():
     # Fleiss (1971) as worked on Wikipedia: 10 subjects, 14 raters, 5 categories -> kappa 0.210
     table = [[0, 0, 0, 0, 14], [0, 2, 6, 4, 2], [0, 0, 3, 5, 6], [0, 3, 9, 2, 0], [2, 2, 8, 1, 1],
              [7, 7, 0, 0, 0], [3, 2, 6, 3, 0], [2, 5, 3, 2, 2], [6, 5, 2, 1, 0], [0, 2, 2, 3, 7]]
-    assert agreement.fleiss_kappa(table) == pytest.approx(0.2099, abs=5e-4)
-    assert agreement.fleiss_kappa([[2, 0], [0, 2]]) == pytest.approx(1.0)   # perfect agreement
-    assert agreement.fleiss_kappa([[1, 1], [1, 1]]) == pytest.approx(-1.0)  # P_i = 0, P_e = 1/2
+    assert metrics.fleiss_kappa(table) == pytest.approx(0.2099, abs=5e-4)
+    assert metrics.fleiss_kappa([[2, 0], [0, 2]]) == pytest.approx(1.0)   # perfect agreement
+    assert metrics.fleiss_kappa([[1, 1], [1, 1]]) == pytest.approx(-1.0)  # P_i = 0, P_e = 1/2
     # items with a single rater are left out; all-one-category -> undefined
-    assert agreement.fleiss_kappa([[2, 0], [0, 2], [1, 0]]) == pytest.approx(1.0)
-    assert agreement.fleiss_kappa([[3, 0], [3, 0]]) is None
+    assert metrics.fleiss_kappa([[2, 0], [0, 2], [1, 0]]) == pytest.approx(1.0)
+    assert metrics.fleiss_kappa([[3, 0], [3, 0]]) is None
 
 
 def test_wilson_interval_by_hand():
@@ -78,10 +78,10 @@ def test_spearman_by_hand_with_ties_and_missing_values():
     x = [1, 2, 3, 4, 5, None]
     y = [5, 6, 7, 8, 7, 3]
     # ranks of y: 1, 2, 3.5, 5, 3.5 -> rho = 8 / sqrt(10 * 9.5)
-    res = agreement.spearman(x, y)
+    res = agreement.correlation(x, y)
     assert res["n"] == 5 and res["rho"] == pytest.approx(8 / math.sqrt(95))
-    assert agreement.spearman([1, 2], [2, 1])["rho"] is None
-    assert agreement.spearman([1, 1, 1], [1, 2, 3])["rho"] is None
+    assert agreement.correlation([1, 2], [2, 1])["rho"] is None
+    assert agreement.correlation([1, 1, 1], [1, 2, 3])["rho"] is None
 
 
 def test_inter_rater_spearman():

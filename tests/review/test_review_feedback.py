@@ -47,7 +47,7 @@ def write_clips(folder, demos, version):
 def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_path, capsys):
     import torch
 
-    from lfo.evaluate.agreement import spearman
+    from lfo.evaluate.agreement import correlation as spearman
     from lfo.feedback import main
     from lfo.models.progress import ProgressModel, train_progress
     from lfo.review.store import Store

@@ -5,11 +5,12 @@ from __future__ import annotations
 import sqlite3
 from collections import Counter
 
-import numpy as np
 import pytest
 
+from lfo.review.db import MIGRATIONS, SCHEMA_VERSION
+from lfo.review.imports import import_grades_csv
 from lfo.review.sample import make_sample_clips
-from lfo.review.store import MIGRATIONS, SCHEMA_VERSION, NotFound, Store, Unauthorized, demonstration_from_step
+from lfo.review.store import NotFound, Store, Unauthorized
 from lfo.utils.errors import InputError
 
 
@@ -211,8 +212,8 @@ def test_csv_import_is_all_or_nothing_and_idempotent(store, tmp_path):
     good = tmp_path / "grades.csv"
     good.write_text("rater,clip,grade,comment,wrong_step\n"
                     "ext1,around-000-v1,9,,\next2,around-000-v1,7,\"ok, mostly\",1\next1,closer-001-v2,2,bad,\n")
-    assert store.import_grades_csv(good) == {"added": 3, "already": 0, "experiment": "grade"}
-    assert store.import_grades_csv(good)["added"] == 0
+    assert import_grades_csv(store, good) == {"added": 3, "already": 0, "experiment": "grade"}
+    assert import_grades_csv(store, good)["added"] == 0
     rows = store.answer_rows()
     assert sorted((r["rater"], r["clip_a"], r["grade"]) for r in rows) == [
         ("ext1", "around-000-v1", 9), ("ext1", "closer-001-v2", 2), ("ext2", "around-000-v1", 7)]
@@ -220,40 +221,9 @@ def test_csv_import_is_all_or_nothing_and_idempotent(store, tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("rater,clip,grade\next3,around-001-v1,8\next3,around-001-v2,12\n")
     with pytest.raises(InputError, match="line 3"):
-        store.import_grades_csv(bad)
+        import_grades_csv(store, bad)
     unknown = tmp_path / "unknown.csv"
     unknown.write_text("rater,clip,grade\next3,nope,8\n")
     with pytest.raises(InputError, match="unknown clip"):
-        store.import_grades_csv(unknown)
+        import_grades_csv(store, unknown)
     assert store.answer_count() == 3
-
-
-def test_feedback_sets_from_grades_and_wrong_step_marks(store):
-    exp = store.experiment("grade")
-    raters = [store.sign_in(n) for n in ("ann", "bob")]
-    plan = {"around-000-v1": (9, 8), "around-001-v1": (1, 2), "around-000-v2": (5, 6), "closer-000-v1": (0, 0)}
-    for r, col in zip(raters, (0, 1)):
-        for clip, grades in plan.items():
-            store.submit(r, exp, clip=clip, grade=grades[col], comment="because",
-                         wrong_step=1 if (clip == "around-000-v2" and col == 0) else None)
-    fb = store.feedback_sets("around")
-    assert fb.positive_clips == ["around-000-v1"]
-    assert fb.negative_clips == ["around-001-v1"]
-    assert fb.marked == [("around-000-v2", 1)]
-    assert len(fb.positives) == 1 and len(fb.negatives) == 2
-    assert fb.mean_grades == {"around-000-v1": 8.5, "around-001-v1": 1.5, "around-000-v2": 5.5}
-    seg = next(d for d in fb.negatives if (d.source or {}).get("wrong_step") == 1)
-    full = store.clip("around-000-v2")["trajectory"]
-    assert np.allclose(seg.start[0], full["steps"][0]["to"]) and len(seg.steps) == len(full["steps"]) - 1
-    assert seg.source["wrong_step"] == 1
-    assert store.feedback_sets("around", positive_above=9, negative_below=1).positive_clips == []
-
-
-def test_demonstration_from_step_keeps_the_tail(store):
-    from lfo.core.demonstration import Demonstration
-
-    demo = Demonstration.from_json(store.clip("around-000-v1")["trajectory"])
-    tail = demonstration_from_step(demo, 2)
-    assert np.allclose(tail.poses()[-1], demo.poses()[-1])
-    assert np.allclose(tail.poses()[0], demo.poses()[demo.step_frame_ends()[1]])
-    assert demonstration_from_step(demo, 3) is None

@@ -47,7 +47,7 @@ def test_render_command(tmp_path):
 def test_render_batch_topdown_in_process(tmp_path):
     from lfo.agents import make
     from lfo.evaluate.rules import RuleProgress
-    from lfo.render import render_batch
+    from lfo.pipeline.render import render_batch
 
     model, sim = RuleProgress("closer"), Sim2D(Table())
     demos = [make("greedy_continuous").perform(l, model, sim, np.random.default_rng(0)) for l in random_layouts(2, 3)]
@@ -69,7 +69,7 @@ def test_caption_off_leaves_the_sentence_out(tmp_path):
 
     from lfo.agents import make
     from lfo.evaluate.rules import RuleProgress
-    from lfo.render import render_batch
+    from lfo.pipeline.render import render_batch
 
     model, sim = RuleProgress("past"), Sim2D(Table())
     demos = [make("greedy_continuous").perform(random_layouts(1, 5)[0], model, sim, np.random.default_rng(0))]

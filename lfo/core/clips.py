@@ -1,8 +1,10 @@
-"""Read and validate an ``lfo.clips/1`` manifest (what ``lfo.render`` writes beside its clips).
+"""``lfo.clips/1``: the manifest of rendered clips, written and read here and nowhere else.
 
-The review app serves a clip only as ``<manifest folder>/<file>`` looked up by the clip's id,
-so the manifest is checked here once: ids match ``^[A-Za-z0-9._-]+$`` and are unique, every
-``file`` is a plain relative path that stays inside the manifest's folder and exists.
+``lfo.render``, the agents stage and the feedback loop write it beside their clips
+(:func:`write_manifest`); the review app reads it (:func:`load_manifest`). The review app serves a
+clip only as ``<manifest folder>/<file>`` looked up by the clip's id, so the manifest is checked
+here once: ids match ``^[A-Za-z0-9._-]+$`` and are unique, every ``file`` is a plain relative
+path that stays inside the manifest's folder and exists.
 """
 
 from __future__ import annotations
@@ -15,10 +17,14 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from lfo.core.actions import parse_action, sentence_for
+from lfo.utils import atomic
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.clips/1"
 CLIP_ID = re.compile(r"^[A-Za-z0-9._-]{1,200}$")
+#: The keys of a manifest entry, in the order they are written.
+ENTRY_KEYS = ("id", "file", "action", "sentence", "layout", "agent", "model_version", "view", "frames", "progress",
+              "evaluator", "trajectory")
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,23 @@ class Clip:
     def path(self) -> Path:
         """The clip's file on disk."""
         return Path(self.folder) / self.file
+
+    def to_json(self) -> dict:
+        """The manifest entry (``file`` relative to the manifest's folder, which is not written)."""
+        return {key: getattr(self, key) for key in ENTRY_KEYS}
+
+
+def clip_id(*parts: object) -> str:
+    """A clip id from its parts (``around``, ``003``, ``greedy-continuous``) joined by ``-``, with
+    every character outside ``[A-Za-z0-9._-]`` replaced by ``-``."""
+    return re.sub(r"[^A-Za-z0-9._-]", "-", "-".join(str(p) for p in parts))
+
+
+def write_manifest(folder: str | os.PathLike, clips: list[Clip]) -> Path:
+    """Write ``folder/manifest.json`` listing ``clips`` (atomically); return its path."""
+    path = Path(folder) / "manifest.json"
+    atomic.write_json(path, {"format": FORMAT, "clips": [c.to_json() for c in clips]}, indent=None)
+    return path
 
 
 def valid_clip_id(clip_id: str) -> bool:

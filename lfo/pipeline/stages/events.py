@@ -16,29 +16,19 @@ from __future__ import annotations
 import multiprocessing
 import os
 import time
-from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from lfo.capture.ecat_learning import SLOTS, LearningSession, read_sessions
-from lfo.evaluate.agreement import confusion_matrix
+from lfo.evaluate.events_report import confusion_plots, majority_baseline, results_table, scores, summarise
 from lfo.features.encode import FEATURE_SETS, check_set
 from lfo.features.events import feature_names, session_features
 from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
-from lfo.utils.atomic import atomic_path, write_json, write_text
+from lfo.utils.atomic import write_json, write_text
 from lfo.utils.errors import InputError
 
-#: The published figures (Do and Pustejovsky, ESANN 2017; ../shared/data/README.md).
-PUBLISHED = [
-    ("baseline (published)", "6%", "—"),
-    ("quantitative LSTM (published)", "39%", "—"),
-    ("quantitative LSTM-CRF (published)", "48%", "—"),
-    ("qualitative LSTM-CRF (published)", "60%", "80–93%"),
-]
-DECODER_NAMES = {"crf": "CRF (joint, per window)", "crf_seq": "CRF + Viterbi over the session's windows",
-                 "independent": "independent heads"}
 _DEFAULTS = {"folds": 5, "split_seeds": 1, "feature_sets": list(FEATURE_SETS), "decoders": list(DECODERS),
              "hparams": {}, "progress": True, "workers": 0}
 #: The windows the cross-validation jobs read; set before the worker processes fork, so they inherit it.
@@ -110,79 +100,6 @@ def _ticker(tick, n: int):
     return lambda _future: tick(n)
 
 
-def scores(pred: np.ndarray, true: np.ndarray) -> dict[str, float]:
-    """Whole-event accuracy (all five slots right) and per-slot accuracy."""
-    if len(true) == 0:
-        return {"whole": float("nan"), **{s: float("nan") for s in SLOTS}}
-    ok = pred == true
-    return {"whole": float(ok.all(1).mean()), **{s: float(ok[:, i].mean()) for i, s in enumerate(SLOTS)}}
-
-
-def _summary(runs: list[dict[str, float]]) -> dict:
-    keys = ["whole", *SLOTS]
-    arr = np.array([[r[k] for k in keys] for r in runs])
-    return {"mean": dict(zip(keys, arr.mean(0).tolist())), "std": dict(zip(keys, arr.std(0).tolist())),
-            "runs": runs}
-
-
-def _majority(train: WindowSet, test: WindowSet) -> np.ndarray:
-    top = Counter(map(tuple, train.labels)).most_common(1)[0][0]
-    return np.array([top] * len(test.labels), dtype=object).reshape(-1, 5)
-
-
-def _pct(m: dict, s: dict, k: str) -> str:
-    return f"{100 * m[k]:.1f} ± {100 * s[k]:.1f}"
-
-
-def results_table(metrics: dict) -> str:
-    """The markdown table: whole-event and per-slot accuracy, ours beside the published figures."""
-    n = metrics["protocol"]
-    lines = [f"Held-out sessions: {n['folds']}-fold cross-validation by session (stratified by class file), "
-             f"{n['split_seeds']} split seed(s); mean ± std over {n['folds'] * n['split_seeds']} folds; "
-             f"{n['sessions']} sessions, {n['windows']} windows.", "",
-             "| model | features | decoder | whole event | " + " | ".join(SLOTS) + " |",
-             "|---|---|---|---|" + "---|" * len(SLOTS)]
-    for name, whole, slot in PUBLISHED:
-        lines.append(f"| {name} | | | {whole} | " + " | ".join([slot] * len(SLOTS)) + " |")
-    b = metrics["baseline_majority"]
-    lines.append("| majority combination (ours) | — | — | " + " | ".join(_pct(b["mean"], b["std"], k) for k in
-                                                                      ["whole", *SLOTS]) + " |")
-    for key, r in metrics["configs"].items():
-        fs, dec = key.split("/")
-        best = " **(best)**" if key == metrics["best"] else ""
-        lines.append(f"| slot encoder{best} | {fs} | {DECODER_NAMES[dec]} | "
-                     + " | ".join(_pct(r["mean"], r["std"], k) for k in ["whole", *SLOTS]) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _confusion_plots(out_dir: Path, true: np.ndarray, pred: np.ndarray) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    files = []
-    for i, slot in enumerate(SLOTS):
-        labels = sorted(set(true[:, i]) | set(pred[:, i]))
-        cm = confusion_matrix(true[:, i], pred[:, i], labels)
-        fig, ax = plt.subplots(figsize=(1.2 + 0.8 * len(labels), 1.0 + 0.8 * len(labels)))
-        ax.imshow(cm / np.maximum(cm.sum(1, keepdims=True), 1), cmap="Blues", vmin=0, vmax=1)
-        for (r, c), v in np.ndenumerate(cm):
-            ax.text(c, r, str(v), ha="center", va="center", fontsize=8)
-        ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right")
-        ax.set_yticks(range(len(labels)), labels)
-        ax.set_xlabel("predicted")
-        ax.set_ylabel("true")
-        ax.set_title(f"{slot} (held-out, acc {np.trace(cm) / max(cm.sum(), 1):.3f})")
-        fig.tight_layout()
-        path = out_dir / f"confusion_{slot}.png"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=100)
-        plt.close(fig)
-        files.append(path.name)
-    return files
-
-
 def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     """Cross-validate the slot model on ``data_path``, train the best configuration, write reports.
 
@@ -231,7 +148,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
             jobs += [(fs, list(cfg["decoders"]), hp, fold, k, seed + ss, seed + 1000 * ss + k)
                      for fs in cfg["feature_sets"]]
             tr, te = fold_split(first, fold, k)
-            base_runs.append({"split_seed": seed + ss, "fold": k, **scores(_majority(tr, te), te.labels)})
+            base_runs.append({"split_seed": seed + ss, "fold": k, **scores(majority_baseline(tr, te), te.labels)})
     workers = int(cfg["workers"]) or min(2, os.cpu_count() or 1)
     bar = None
     if cfg["progress"]:
@@ -249,7 +166,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
         _JOB_WINDOWS.clear()
     if bar is not None:
         bar.close()
-    summaries = {key: _summary(r) for key, r in runs.items()}
+    summaries = {key: summarise(r) for key, r in runs.items()}
     best = max(summaries, key=lambda key: summaries[key]["mean"]["whole"])
     cv_seconds = time.perf_counter() - t0
 
@@ -261,13 +178,13 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     final.save(out_dir / "model")
     true = np.concatenate([t for t, _ in held[best]])
     pred = np.concatenate([p for _, p in held[best]])
-    plots = _confusion_plots(out_dir, true, pred)
+    plots = confusion_plots(out_dir, true, pred)
     metrics = {
         "format": "lfo.events.metrics/1",
         "protocol": {"split": "by session, stratified by class file", "folds": int(cfg["folds"]),
                      "split_seeds": int(cfg["split_seeds"]), "seed": seed, "sessions": len(sessions),
                      "windows": int(len(windows[fs].labels)), "data": str(data_path)},
-        "hparams": vars(hp), "configs": summaries, "baseline_majority": _summary(base_runs), "best": best,
+        "hparams": vars(hp), "configs": summaries, "baseline_majority": summarise(base_runs), "best": best,
         "final_model": {"path": "model", "feature_set": fs, "decoder": dec, "train_seconds": train_seconds,
                         "loss_history": final.history, "allowed_combinations": len(final.combos)},
         "confusion_png": plots, "cv_seconds": cv_seconds,

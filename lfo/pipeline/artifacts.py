@@ -1,0 +1,54 @@
+"""Where a task's models, reports and clips live: one rule for every command.
+
+``artifacts=DIR`` if given, else ``artifacts/<task>/`` under the directory the command ran
+from (``artifacts/multirun/<task>-seed<seed>/`` for a job of a ``-m`` sweep). ``perform``,
+``score``, ``classify``, ``render`` and ``feedback`` read what ``train`` wrote there.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lfo.core.actions import ACTIONS
+from lfo.models.persistence import CONFIG, latest_model_dir
+from lfo.utils.errors import InputError
+
+ROOT = Path("artifacts")
+
+
+def artifacts_dir(artifacts: str | None, task: str, *, seed: int | None = None, multirun: bool = False) -> Path:
+    """The artifacts folder of ``task``, as the user would type it (relative paths stay relative).
+
+    Args:
+        artifacts: the ``artifacts=`` override (None or "" for the default).
+        task: the task's folder name (the canonical action, or ``events``).
+        seed: the job's seed, for a sweep's per-job folder.
+        multirun: whether the command runs as one job of a ``-m`` sweep.
+    """
+    if artifacts:
+        return Path(str(artifacts)).expanduser()
+    return ROOT / (f"multirun/{task}-seed{seed}" if multirun else task)
+
+
+def model_folder(kind: str, action: str | None, artifacts, model) -> Path:
+    """The folder of the ``kind`` model ("progress" or "classifier") to load.
+
+    ``model`` wins; else ``<artifacts>/<kind>`` (or ``artifacts`` itself if it is a model folder);
+    else ``artifacts/<action>/<kind>``; for the classifier without an action, the newest
+    ``artifacts/*/classifier``. A folder holding ``v*/`` updates resolves to its newest version.
+    """
+    if model:
+        folder = Path(str(model)).expanduser().resolve()
+    elif artifacts or action:
+        base = artifacts_dir(artifacts, str(action)).resolve()
+        folder = base if (base / CONFIG).is_file() else base / kind
+    else:
+        found = [(ROOT / a / kind).resolve() for a in ACTIONS if (ROOT / a / kind / CONFIG).is_file()]
+        if not found:
+            raise InputError(f"no trained {kind} under artifacts/*/{kind}; train one (python -m lfo.train task=<action> "
+                             f"stage=models) or pass artifacts=DIR")
+        folder = max(found, key=lambda p: (p / CONFIG).stat().st_mtime)
+    if not folder.exists():
+        raise InputError(f"no {kind} model here; train one with python -m lfo.train task=<action> stage=models "
+                         f"or pass artifacts=DIR", folder)
+    return latest_model_dir(folder)
