@@ -16,8 +16,8 @@ from omegaconf import DictConfig
 
 from lfo.capture.ecat_learning import SLOTS, read_sessions
 from lfo.models.events import EventModel, make_windows
+from lfo.pipeline.commands import run_command
 from lfo.utils.atomic import write_json
-from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 
 

@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 
 from lfo.pipeline.artifacts import artifacts_dir
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 

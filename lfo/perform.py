@@ -16,8 +16,8 @@ from pathlib import Path
 from lfo.core.actions import parse_action
 from lfo.core.demonstration import save_trajectories
 from lfo.pipeline.artifacts import artifacts_dir
+from lfo.pipeline.commands import run_command
 from lfo.pipeline.perform import agent_choice, execute_in_physics, layouts_for, load_progress, perform_layouts
-from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 
 

@@ -16,8 +16,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from lfo.core.demonstration import load_trajectories
 from lfo.features.qsr import QSRParams, relations
+from lfo.pipeline.commands import run_command
 from lfo.utils import atomic
-from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 
 

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from lfo.pipeline.artifacts import artifacts_dir
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 

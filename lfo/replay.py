@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 

@@ -2,7 +2,8 @@
 
 capture (the embedded synthetic default set, or ``data=DIR``) -> features -> progress model +
 action classifier (``stage=models``) -> agents performing on unseen layouts, evaluation, report,
-plots and clips (``stage=agents``). ``task=events`` trains the manner x path slot model instead.
+plots and clips (``stage=agents``). ``pipeline=events`` trains the manner x path slot model
+instead (``task=events``, its earlier spelling, still works).
 Everything lands in ``artifacts/<task>/`` (``artifacts=DIR`` overrides), with the resolved config.
 ``-m`` sweeps (``-m task=around,past seed=0,1``) write one folder per job.
 """
@@ -15,7 +16,8 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from lfo.utils.cli import CONFIG_DIR, compose_config, fail
+from lfo.pipeline.commands import compose_config, print_help, upgrade_overrides
+from lfo.utils.cli import CONFIG_DIR, fail
 from lfo.utils.errors import InputError
 
 
@@ -37,15 +39,29 @@ def _hydra_main(cfg: DictConfig) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Validate single-run overrides up front (bad ones exit 2 with one line), then hand over to Hydra."""
-    argv = sys.argv[1:] if argv is None else argv
+    """Upgrade and validate the overrides up front (bad ones exit 2 with one line), then hand over to Hydra."""
+    from lfo.pipeline.config import register
+    from lfo.pipeline.train import check
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if any(a in ("-h", "--help") for a in argv):
+        print_help("train", [a for a in argv if "=" in a])
+        return 0
+    try:
+        argv, notes = upgrade_overrides("train", argv)
+    except InputError as exc:
+        fail(str(exc))
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
     sweep = any(a in ("-m", "--multirun") for a in argv)
     plain = [a for a in argv if not a.startswith("-") and not a.startswith("hydra.")]
-    if not sweep and not any(a in ("-h", "--help", "--cfg", "-c", "--info") for a in argv):
+    if not sweep and not any(a in ("--cfg", "-c", "--info") for a in argv):
         try:
-            compose_config("train", plain)
+            check(compose_config("train", plain))
         except InputError as exc:
             fail(str(exc))
+    register()
+    sys.argv = [sys.argv[0], *argv]
     _hydra_main()
     return 0
 

@@ -66,13 +66,12 @@ def main(argv: list[str]) -> dict:
     layouts = random_layouts(args.n, 4242, sim.table)
     out = {"action": args.action, "progress_model": which, "layouts": args.n, "speed_m_s": sim.speed,
            "threads": args.threads, "load_average": list(os.getloadavg())}
-    from omegaconf import OmegaConf
-
     from lfo.evaluate.rules import evaluate
+    from lfo.pipeline.commands import agent_option
 
     for name, target in (("greedy_continuous", 0.2), ("lookahead_continuous", 1.0)):
         # The settings python -m lfo.train and lfo.perform use (tasks/agent/<name>.yaml).
-        params = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "agent" / f"{name}.yaml"))["params"]
+        params = agent_option(name)
         agent = agents.make(name, **params)
         rng = np.random.default_rng(0)
         agent.perform(layouts[0], model, sim, rng)  # warm-up

@@ -50,22 +50,23 @@ def main(argv: list[str]) -> dict:
 
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
-    from lfo.pipeline.stages.models import split_config
+    from lfo.pipeline.commands import compose_config
 
-    cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
+    train_cfg = compose_config("train", ["task=around"])
+    cfg = OmegaConf.to_object(train_cfg.model)
     if args.features is None:
-        args.features = str(OmegaConf.load(REPO / "tasks" / "train.yaml")["features"])
-    hyper, train_cfg, data_cfg = split_config(cfg)
+        args.features = str(train_cfg.features)
+    hyper, train_cfg, data_cfg = cfg.network, cfg.training, cfg.augmentation
     demos, source = _demos(args.data)
     out: dict = {"threads": args.threads, "data": source, "load_average": os.getloadavg()}
-    train = [demos[i] for i in split_by_demo(demos, float(cfg["test_fraction"]), 0)[0]]
+    train = [demos[i] for i in split_by_demo(demos, float(cfg.test_fraction), 0)[0]]
     if args.no_train:
         model, hist = train_progress(train, args.action, args.features, hyper, {"max_epochs": 1, "batches_per_epoch": 1},
-                                     data_cfg, 0, float(cfg["val_fraction"]), progress_bar=False)
+                                     data_cfg, 0, float(cfg.val_fraction), progress_bar=False)
     else:
         t0 = time.perf_counter()
         model, hist = train_progress(train, args.action, args.features, hyper, train_cfg, data_cfg, 0,
-                                     float(cfg["val_fraction"]), progress_bar=False)
+                                     float(cfg.val_fraction), progress_bar=False)
         out["train"] = {"action": args.action, "seconds": round(time.perf_counter() - t0, 2), "epochs": hist["epochs"],
                         "best_epoch": hist["best_epoch"], "stopped": hist["stopped"], "target_s": 120}
     rng = np.random.default_rng(0)

@@ -24,7 +24,6 @@ import time
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -77,12 +76,12 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from lfo.capture.demos import load_captures
+    from lfo.pipeline.commands import model_settings
     from lfo.pipeline.stages.models import run_models_stage
     from lfo.utils import atomic
 
     demos = load_captures(args.data, margin=15, hold_next_take=not args.as_cut).demos
-    cfg = OmegaConf.to_container(OmegaConf.load(REPO / "tasks" / "model" / "lstm.yaml"))
-    cfg.update({"all_actions": True, "plots": False})
+    cfg = model_settings(["model.all_actions=true", "model.plots=false"])
     out = Path(args.out)
     results = {}
     for fs in args.sets.split(","):

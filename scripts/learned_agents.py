@@ -18,7 +18,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,23 +43,21 @@ def main() -> None:
     from lfo.evaluate.rules import RuleProgress, evaluate
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
+    from lfo.pipeline.commands import agent_option, model_settings
     from lfo.pipeline.perform import perform_layouts
-    from lfo.pipeline.stages.models import split_config
     from lfo.sim2d import Table, random_layouts
 
-    cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "tasks" / "model" / "lstm.yaml"))
-    hyper, train_cfg, data_cfg = split_config(cfg)
+    cfg = model_settings()
     demos = load_captures(args.data).demos
-    agent_params = {name: dict(OmegaConf.load(ROOT / "tasks" / "agent" / f"{name}.yaml").params)
-                    for name in {*args.agents.split(","), "lookahead_continuous"}}
+    agent_params = {name: agent_option(name) for name in {*args.agents.split(","), "lookahead_continuous"}}
     runs = [(split, split + int(o)) for o in args.seed_offsets.split(",") for split in (int(s) for s in args.splits.split(","))]
     for split, seed in runs:
-        tr, te = split_by_demo(demos, float(cfg.get("test_fraction", 0.25)), split)
+        tr, te = split_by_demo(demos, float(cfg.test_fraction), split)
         train, test = [demos[i] for i in tr], [demos[i] for i in te]
         for action in args.actions.split(","):
-            own, _ = clean_positives(train, action, min_grades(cfg.get("clean_positives")))
-            model, _ = train_progress(own, action, args.features, hyper, train_cfg, data_cfg, seed,
-                                      float(cfg.get("val_fraction", 0.1)), None, progress_bar=False)
+            own, _ = clean_positives(train, action, min_grades(cfg.clean_positives))
+            model, _ = train_progress(own, action, args.features, cfg.network, cfg.training, cfg.augmentation, seed,
+                                      float(cfg.val_fraction), None, progress_bar=False)
             m = progress_metrics(model, test)
             table = Table(block_size=model.block_size)
             layouts = random_layouts(args.layouts, args.layout_seed, table)

@@ -1,9 +1,5 @@
-# python -m lfo.qsr trajectories=FILE: per-frame qualitative relations (lfo.qsr/1, a JSON list).
-trajectories: null       # a lfo.trajectory/1 file (JSON list or one object); relative to your cwd
-out: null                # null = print to stdout; else write the JSON list to this file (atomically)
-argd:                    # qualitative distance: label -> threshold in block sizes (d <= threshold)
-  close: 1.5
-  near: 3.0
-  far: 6.0
-mos: 0.005               # moving-or-static threshold, metres per frame
-qtc: 0.005               # QTC_C quantisation factor, metres per frame
+# python -m lfo.qsr trajectories=FILE [argd.close=1.2 qtc=0.002]: per-frame QSRLib relations -> lfo.qsr/1.
+# Every setting, its type, default and meaning: lfo/pipeline/config.py (QsrConfig); --help prints them.
+defaults:
+  - qsr_schema
+  - _self_

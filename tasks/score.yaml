@@ -1,9 +1,6 @@
-# python -m lfo.score task=around trajectories=FILE [out=FILE] [artifacts=DIR]: progress -> lfo.scores/1
+# python -m lfo.score task=<action> trajectories=FILE [out=FILE]: progress -> lfo.scores/1.
+# Every setting, its type, default and meaning: lfo/pipeline/config.py (ScoreConfig); --help prints them.
 defaults:
-  - task: ???         # action to score: closer | away | next_to | past | around (aliases toward, next)
+  - score_schema
+  - task: ???            # the action to score (aliases toward, next)
   - _self_
-
-trajectories: ???     # trajectories file (lfo.trajectory/1 list): captured frames or performed steps
-out: null             # output file for lfo.scores/1; null = print it to stdout
-artifacts: null       # folder holding progress/ (default artifacts/<action>/; newest v*/ update wins)
-model: null           # a progress model folder to use instead of <artifacts>/progress

@@ -10,7 +10,7 @@ import pytest
 from lfo.core.demonstration import load_trajectories
 from lfo.core.layouts import ConfigSet, Layout, save_configs
 from lfo.perform import main as perform_main
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 
 
 def run(args, cwd):

@@ -15,7 +15,8 @@ from tests.helpers.handmade import make_demos
 
 pytestmark = pytest.mark.slow  # each case starts a Python with torch (a few seconds)
 
-TINY = {"hidden": 16}
+TINY = {"hidden": 16, "ensemble": 1, "sweep": False}
+TINY_CLF = {"hidden": 16, "ensemble": 1}
 TINY_TRAIN = {"max_epochs": 2, "batches_per_epoch": 3, "patience": 2}
 
 
@@ -32,7 +33,7 @@ def workdir(tmp_path_factory):
     demos = make_demos(3, seed=5)
     model, _ = train_progress(demos, "around", "both", TINY, TINY_TRAIN, {"warps": []}, progress_bar=False)
     model.save(root / "artifacts" / "around" / "progress")
-    clf, _ = train_classifier(demos, "both", TINY, TINY_TRAIN, {"warps": []}, progress_bar=False)
+    clf, _ = train_classifier(demos, "both", TINY_CLF, TINY_TRAIN, {"warps": []}, progress_bar=False)
     clf.save(root / "artifacts" / "around" / "classifier")
     performed = Demonstration(start=np.array([[0.4, 0.0, 0.0], [0.0, 0.0, 0.0]]), action="around", sim="2d",
                               steps=[Step(0, (0.3, 0.3, 0.1)), Step(0, (9.0, 9.0, 0.0), ok=False), Step(0, (-0.3, 0.3, 0.2))])

@@ -7,9 +7,10 @@ import sys
 import imageio.v3 as iio
 import pytest
 
-TINY_MODEL = ["model.max_epochs=2", "model.batches_per_epoch=2", "model.rigid=0", "model.max_seconds=20"]
-TINY_AGENTS = ["+agent.n_layouts=2", "+agent.train_seconds=1", "+agent.agents=[greedy_continuous,reinforce_discrete]",
-               "+agent.clips=1", "+agent.clips_per_agent=0"]
+TINY_MODEL = ["model.training.max_epochs=2", "model.training.batches_per_epoch=2", "model.augmentation.rigid=0",
+              "model.training.max_seconds=20"]
+TINY_AGENTS = ["agents.n_layouts=2", "agents.train_seconds=1", "agents.agents=[greedy_continuous,reinforce_discrete]",
+               "agents.clips=1", "agents.clips_per_agent=0"]
 
 
 def lfo(*args, cwd, timeout=600):

@@ -7,7 +7,11 @@ also ``fit(model, sim, seconds)`` and keep their average-return ``curve``.
 
 from __future__ import annotations
 
-from typing import Callable
+import dataclasses
+import inspect
+import typing
+from functools import cache
+from typing import Any, Optional
 
 from lfo.agents.actor_critic import ActorCriticAgent
 from lfo.agents.base import Agent
@@ -16,35 +20,76 @@ from lfo.agents.lookahead import LookaheadAgent
 from lfo.agents.reinforce import ReinforceAgent
 from lfo.utils.errors import InputError
 
-_REGISTRY: dict[str, Callable[..., Agent]] = {
-    "greedy_continuous": lambda **kw: GreedyAgent(discrete=False, **kw),
-    "greedy_discrete": lambda **kw: GreedyAgent(discrete=True, **kw),
-    "lookahead_continuous": lambda **kw: LookaheadAgent(discrete=False, **kw),
-    "lookahead_discrete": lambda **kw: LookaheadAgent(discrete=True, **kw),
-    "reinforce_continuous": lambda **kw: ReinforceAgent(discrete=False, **kw),
-    "reinforce_discrete": lambda **kw: ReinforceAgent(discrete=True, **kw),
-    "actor_critic_continuous": lambda **kw: ActorCriticAgent(discrete=False, **kw),
-    "actor_critic_discrete": lambda **kw: ActorCriticAgent(discrete=True, **kw),
+#: name -> (class, the arguments the name fixes).
+_CLASSES: dict[str, tuple[type, dict]] = {
+    "greedy_continuous": (GreedyAgent, {"discrete": False}),
+    "greedy_discrete": (GreedyAgent, {"discrete": True}),
+    "lookahead_continuous": (LookaheadAgent, {"discrete": False}),
+    "lookahead_discrete": (LookaheadAgent, {"discrete": True}),
+    "reinforce_continuous": (ReinforceAgent, {"discrete": False}),
+    "reinforce_discrete": (ReinforceAgent, {"discrete": True}),
+    "actor_critic_continuous": (ActorCriticAgent, {"discrete": False}),
+    "actor_critic_discrete": (ActorCriticAgent, {"discrete": True}),
 }
 
-#: The default agent (what ``lfo.train`` reports the target score for).
-DEFAULT = "greedy_continuous"
+#: The agent a caller gets when it names none (``lfo.train``'s default agent is chosen in
+#: ``tasks/train.yaml``; it is look-ahead continuous there too).
+DEFAULT = "lookahead_continuous"
+#: Arguments a caller sets rather than a config (``seed``: the run's seed).
+_NOT_CONFIG = ("self", "discrete", "seed")
 
 
 def names() -> list[str]:
     """Registered agent names."""
-    return list(_REGISTRY)
+    return list(_CLASSES)
 
 
 def make(name: str, **kw) -> Agent:
     """Build a registered agent; an unknown name raises InputError listing the known ones."""
     key = str(name).strip().lower().replace("-", "_")
-    if key not in _REGISTRY:
-        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_REGISTRY)}")
+    if key not in _CLASSES:
+        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_CLASSES)}")
+    cls, fixed = _CLASSES[key]
     try:
-        return _REGISTRY[key](**kw)
+        return cls(**fixed, **kw)
     except TypeError as exc:
         raise InputError(f"agent {name!r}: bad parameters {sorted(kw)} ({exc})") from None
 
 
-__all__ = ["Agent", "DEFAULT", "make", "names"]
+def _config_type(hint: Any) -> Any:
+    """A type OmegaConf can check for an argument's annotation: int, float, bool, str, Optional of
+    one of them, else Any (a number or a mapping, say)."""
+    basic = (int, float, bool, str)
+    if hint in basic:
+        return hint
+    args = typing.get_args(hint)
+    if type(None) in args and len(args) == 2:
+        inner = next(a for a in args if a is not type(None))
+        if inner in basic:
+            return Optional[inner]
+    return Any
+
+
+@cache
+def params_schema(name: str) -> type:
+    """A dataclass of the agent's settings: its class's arguments, their types and defaults (the
+    one source of them), for Hydra to check ``agent.params`` against."""
+    key = str(name).strip().lower().replace("-", "_")
+    if key not in _CLASSES:
+        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_CLASSES)}")
+    cls, _ = _CLASSES[key]
+    hints = typing.get_type_hints(cls.__init__)
+    fields = []
+    for p in inspect.signature(cls.__init__).parameters.values():
+        if p.name in _NOT_CONFIG or p.kind in (p.VAR_KEYWORD, p.VAR_POSITIONAL):
+            continue
+        default = p.default
+        if isinstance(default, (dict, list)):
+            spec = dataclasses.field(default_factory=lambda d=default: type(d)(d))
+        else:
+            spec = dataclasses.field(default=default)
+        fields.append((p.name, _config_type(hints.get(p.name, Any)), spec))
+    return dataclasses.make_dataclass(f"{cls.__name__}Params", fields)
+
+
+__all__ = ["Agent", "DEFAULT", "make", "names", "params_schema"]

@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from lfo.capture.demos import CaptureResult, load_captures
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import save_trajectories
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 import torch
@@ -22,6 +23,7 @@ from lfo.core.actions import ACTIONS
 from lfo.core.constants import DEFAULT_SPEED, FPS
 from lfo.core.demonstration import Demonstration
 from lfo.models import persistence
+from lfo.models.config import AugmentationConfig, ClassifierConfig, TrainingConfig
 from lfo.models.datasets import (
     CLASSES,
     VAL_FRACTION,
@@ -34,17 +36,13 @@ from lfo.models.datasets import (
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.progress import MEMBER_SEED_STEP, featurize, fit_and_featurize
 from lfo.models.training import Batch, fit
+from lfo.utils.config import section
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.classifier/1"
-#: What a model.json without these keys (written before they existed) means.
-LEGACY = {"pool": "none", "ensemble": 1, "label_smoothing": 0.0}
-#: Defaults. ``pool: max`` and ``label_smoothing: 0.1`` raised held-out accuracy on the real
-#: captures from 0.908 to 0.931 (mean of split seeds 0-2, qual; an earlier release). Members
-#: that differed only in initial weights and batch order did not help; members trained apart
-#: (own seed, validation split and sampled sequences) do: ``classifier_ensemble: 3`` in
-#: tasks/model/lstm.yaml, 0.908 -> 0.954 (and 0.943 with other training seeds).
-HYPER = {"hidden": 32, "layers": 1, "pool": "max", "ensemble": 1, "label_smoothing": 0.1}
+#: What a model.json's ``hyper`` lacking a key means (written before the key existed: one net,
+#: no pooling, no smoothing). The settings to train with are :class:`lfo.models.config.ClassifierConfig`.
+FILE_DEFAULTS = {"hidden": 32, "layers": 1, "pool": "none", "ensemble": 1, "label_smoothing": 0.0}
 
 
 class ClassifierNet(nn.Module):
@@ -116,7 +114,7 @@ class ActionClassifier:
         self.encoder = encoder
         self.version = version
         self.speed = float(speed)
-        self.hyper = {**HYPER, **(hyper or {})}
+        self.hyper = {**FILE_DEFAULTS, **(hyper or {})}
         self.info = dict(info or {})
         self.classes = CLASSES
 
@@ -155,7 +153,7 @@ class ActionClassifier:
             enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
         except KeyError as exc:
             raise InputError(f"model.json lacks {exc}", folder) from None
-        hyper = {**HYPER, **LEGACY, **cfg.get("hyper", {})}  # a file without the newer keys is a legacy single net
+        hyper = {**FILE_DEFAULTS, **cfg.get("hyper", {})}
         net = build_net(enc.dim, hyper)
         persistence.load_state_checked(net, state, folder)
         return cls(net, enc, cfg.get("version", "v1"), cfg.get("speed", DEFAULT_SPEED), hyper, cfg.get("info"))
@@ -169,26 +167,34 @@ def confusion_matrix(true: list[int] | np.ndarray, pred: list[int] | np.ndarray,
     return m
 
 
-def train_classifier(demos: list[Demonstration], feature_set: str = "both", hyper: dict | None = None,
-                     train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
+def train_classifier(demos: list[Demonstration], feature_set: str = "both",
+                     hyper: ClassifierConfig | Mapping | None = None, train_cfg: TrainingConfig | Mapping | None = None,
+                     data_cfg: AugmentationConfig | Mapping | None = None, seed: int = 0,
                      val_fraction: float = VAL_FRACTION, log_dir: str | None = None, params: dict | None = None,
                      progress_bar: bool = True) -> tuple[ActionClassifier, dict]:
-    """Train the 6-way classifier on ``demos`` (those with a known action); return (model, history)."""
+    """Train the 6-way classifier on ``demos`` (those with a known action); return (model, history).
+
+    ``hyper``, ``train_cfg``, ``data_cfg``: the classifier, training and augmentation settings
+    (:mod:`lfo.models.config`; a mapping overrides the defaults).
+    """
     known = [d for d in demos if d.action in ACTIONS]
     if len({d.action for d in known}) < 2:
         raise InputError(f"the classifier needs demonstrations of at least two actions, got {sorted({d.action for d in known})}")
-    hyper = {**HYPER, **(hyper or {})}
+    clf = section(ClassifierConfig, hyper, "classifier")
+    data_cfg = section(AugmentationConfig, data_cfg, "augmentation")
+    hyper = {"hidden": int(clf.hidden), "layers": int(clf.layers), "pool": str(clf.pool), "ensemble": int(clf.ensemble),
+             "label_smoothing": float(clf.label_smoothing)}
     enc = FeatureEncoder(feature_set, params)
-    loss = make_classifier_loss(float(hyper.get("label_smoothing", 0.0)))
+    loss = make_classifier_loss(hyper["label_smoothing"])
     members, hist = [], {}
-    for k in range(max(1, int(hyper.get("ensemble", 1)))):
+    for k in range(max(1, hyper["ensemble"])):
         # Members trained apart, as the progress ensembles: own seed, validation split and sampled sequences.
         member_seed = seed + MEMBER_SEED_STEP * k
         rng = np.random.default_rng(member_seed)
         tr_idx, va_idx = split_by_demo(known, val_fraction, member_seed + 2)
-        train = classifier_sequences([known[i] for i in tr_idx], rng, data_cfg or {})
-        train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
-        val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg or {})
+        train = classifier_sequences([known[i] for i in tr_idx], rng, data_cfg)
+        train += rigid_copies(train, int(data_cfg.rigid), rng)
+        val = classifier_sequences([known[i] for i in va_idx], rng, data_cfg)
         if k == 0:  # one normalisation for every member: the first member's training sequences
             fit_and_featurize(enc, train, val)
             n_train, n_val = len(tr_idx), len(va_idx)

@@ -38,8 +38,9 @@ Negatives, so that a trajectory that does not perform the action never reaches h
   closer/away a performance stopped at 80% is geometrically a complete, shorter performance,
   and teaching it to end at 0.8 only pulls every real ending below 0.8.
 
-Rest at the end (``rest_extra``, :data:`REST_EXTRA` = 60 frames, for the models of
-``rest_actions``, :data:`REST_ACTIONS`: all but around): every other sequence, positive or
+Rest at the end (``rest_extra`` = 60 frames, for the models of ``rest_actions``: all but around;
+around's held-out figures were the same with and without, but the search agents did worse with
+its rested model, look-ahead 0.92 -> 0.83 over split seeds 0-2): every other sequence, positive or
 negative, is also held still for a random 0-60 more frames at its end (target and weights
 held), as the stopped copies are. Why: otherwise only the stopped copies rest for long, so a
 long rest itself meant "not finished", and the networks learnt to let a completed performance's
@@ -52,8 +53,10 @@ Augmentations of own-action demonstrations (target follows the frames they came 
 :func:`lfo.core.demonstration.interpolate_steps`, so dense captures and sparse agent steps are
 scored alike).
 
-Scaled copies (``scale`` per demonstration of the :data:`SCALE_ACTIONS`, closer by default,
-factors drawn from ``scale_range``): the mover's whole path stretched or shrunk about an
+Scaled copies (``scale`` per demonstration of the ``scale_actions``, closer by default: its
+meaning is the distance ratio; away and next to gained nothing on the agents' score and next to
+lost separation; people passed and circled 1-3.5 block sizes off B, and scaled copies taught the
+past model that a pass 4.5 block sizes off counts too; factors drawn from ``scale_range``): the mover's whole path stretched or shrunk about an
 anchor, as if the same person had started nearer or further. The anchor is the static block (closer, away: relations
 of the distance ratio) or, for "next to", the mover's final pose (its ending must stay
 adjacent). Why: people started "closer" 2.6-7.3 block sizes apart (median 5.4) and ended
@@ -69,21 +72,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Mapping
 
 import numpy as np
 
 from lfo.core.actions import ACTIONS, parse_action
 from lfo.core.demonstration import Demonstration, Step
+from lfo.models.config import AugmentationConfig
+from lfo.utils.config import section
 from lfo.utils.errors import InputError
 
 #: Actions whose time reversal is still the same action (``reversed: auto`` makes it a positive).
 REVERSIBLE: tuple[str, ...] = ("past", "around")
-
-#: Actions whose demonstrations get scaled copies (measured on three splits of the real captures):
-#: closer, whose meaning is the distance ratio. Away and next to gained nothing on the agents'
-#: score and next to lost separation; people passed and circled 1-3.5 block sizes off B, and
-#: scaled copies taught the past model that a pass 4.5 block sizes off counts too.
-SCALE_ACTIONS: tuple[str, ...] = ("closer",)
 
 #: Scaled copies keep the centres at least this many block sizes apart (or as far as the
 #: original came), so that a shrunk "closer" does not end almost touching B, which is what "next
@@ -225,18 +225,8 @@ def sparsify(poses: np.ndarray, moving: int, s0: int, s1: int, every: int, speed
     return dense, src
 
 
-#: Most rest frames added at the end of a stopped copy, and (``rest_extra``) of every other sequence.
+#: Most rest frames added at the end of a stopped copy (the others rest up to ``rest_extra``).
 REST_EXTRA = 60
-
-#: Actions whose models get the rest at the end (``rest_actions``). Not around: its held-out
-#: figures were the same with and without, but the search agents did worse with its rested
-#: model (look-ahead 0.92 -> 0.83 over split seeds 0-2; docs/agents.md).
-REST_ACTIONS: tuple[str, ...] = ("closer", "away", "next_to", "past")
-
-#: Default loss weight of the completed frames of positives (:func:`end_weights`). 2 raised the
-#: held-out "final >= 0.8" fraction (mean over actions and split seeds 0-2, qual) from 0.77 to
-#: 0.80 and AUC vs others from 0.947 to 0.953; 3 made one closer model collapse (rho 0.20).
-END_WEIGHT = 2.0
 
 
 def end_weights(target: np.ndarray, end_weight: float) -> np.ndarray | None:
@@ -294,62 +284,60 @@ def turned_back(poses: np.ndarray, moving: int, k: int) -> np.ndarray:
     return out
 
 
-def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator, cfg: dict) -> list[Sequence]:
+def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.Generator,
+                       cfg: AugmentationConfig | Mapping | None = None) -> list[Sequence]:
     """Positives, augmentations and negatives for the progress model of ``action`` (see module doc).
 
-    ``cfg`` keys (all optional): ``warps`` (list of time factors, default [0.6, 1.6]),
-    ``sparse`` (copies per demo, 1), ``stopped`` (copies, 2), ``stopped_max`` (0.6), ``reversed`` ("auto", True, False),
-    ``wrong_direction`` (bool, True), ``other`` (bool, True), ``other_weight`` (1.0), ``other_floor`` (0.1),
-    ``other_reversed`` (bool, False), ``end_weight`` (loss weight of the completed frames of
-    positives, :func:`end_weights`), ``scale`` (scaled copies per demonstration, 0) and
-    ``scale_range`` ([0.5, 1.5]) and ``scale_actions`` (:data:`SCALE_ACTIONS`) (:func:`scaled_demos`),
-    ``departures`` (actions whose demonstrations from the closest approach on are negatives, []),
-    ``rest_extra`` (most rest frames added at the end of every sequence but the stopped copies,
-    :data:`REST_EXTRA`; 0 = none) for the models of ``rest_actions`` (:data:`REST_ACTIONS`).
+    ``cfg``: which copies and negatives (:class:`~lfo.models.config.AugmentationConfig`; a mapping
+    overrides its defaults): time warps, sparse and stopped copies, reversed, wrong-direction and
+    other-action negatives, scaled copies (:func:`scaled_demos`) of the ``scale_actions``,
+    departures of the ``departures`` actions, the end weight of positives (:func:`end_weights`) and
+    the rest at the end (``rest_extra`` frames at most, for the models of ``rest_actions``).
     """
+    cfg = section(AugmentationConfig, cfg, "augmentation")
     out: list[Sequence] = []
-    lo, hi = (float(v) for v in cfg.get("scale_range", [0.5, 1.5]))
+    lo, hi = (float(v) for v in cfg.scale_range)
     items = list(enumerate(demos))
-    scale_actions = _actions(cfg, "scale_actions", SCALE_ACTIONS)
-    departures = _actions(cfg, "departures", ())
-    rest_actions = _actions(cfg, "rest_actions", REST_ACTIONS)
+    scale_actions = _actions(cfg.scale_actions, "scale_actions")
+    departures = _actions(cfg.departures, "departures")
+    rest_actions = _actions(cfg.rest_actions, "rest_actions")
     for i, d in list(items):
         if d.action in scale_actions:
-            items += [(i, c) for c in scaled_demos([d], int(cfg.get("scale", 0)), lo, hi, rng)]
+            items += [(i, c) for c in scaled_demos([d], int(cfg.scale), lo, hi, rng)]
     for i, d in items:
         poses = d.poses()
         n = len(poses)
         s0, s1 = span_frames(d, n)
         if d.action != action:
-            if cfg.get("other", True):
-                w = float(cfg.get("other_weight", 1.0))
-                floor = float(cfg.get("other_floor", 0.1))
+            if cfg.other:
+                w = float(cfg.other_weight)
+                floor = float(cfg.other_floor)
                 fw = (floor + (1 - floor) * ramp(n, s0, s1)).astype(np.float32)
                 out.append(Sequence(poses, d.moving, np.zeros(n, np.float32), "other", i, weight=w, frame_weight=fw))
-                if cfg.get("other_reversed", False):
+                if cfg.other_reversed:
                     out.append(Sequence(poses[::-1].copy(), d.moving, np.zeros(n, np.float32), "other_reversed", i, weight=w))
             continue
         target = ramp(n, s0, s1)
-        ew = float(cfg.get("end_weight", END_WEIGHT))
+        ew = float(cfg.end_weight)
         out.append(Sequence(poses, d.moving, target, "own", i, frame_weight=end_weights(target, ew)))
-        for f in cfg.get("warps", [0.6, 1.6]):
+        for f in cfg.warps:
             wp, src = time_warp(poses, float(f))
             tw = np.interp(src, np.arange(n), target).astype(np.float32)
             out.append(Sequence(wp, d.moving, tw, f"warp{f}", i, frame_weight=end_weights(tw, ew)))
         speed = mean_speed(d)
-        for _ in range(int(cfg.get("sparse", 1))):
+        for _ in range(int(cfg.sparse)):
             if s1 - s0 < 4 or speed <= 0:
                 break
             sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
             tw = np.interp(src, np.arange(n), target).astype(np.float32)
             out.append(Sequence(sp, d.moving, tw, "sparse", i, frame_weight=end_weights(tw, ew)))
-        for _ in range(int(cfg.get("stopped", 2))):
+        for _ in range(int(cfg.stopped)):
             if s1 - s0 < 4:
                 break
-            k = int(rng.integers(s0 + 0.15 * (s1 - s0), s0 + float(cfg.get("stopped_max", 0.6)) * (s1 - s0) + 1))
+            k = int(rng.integers(s0 + 0.15 * (s1 - s0), s0 + float(cfg.stopped_max) * (s1 - s0) + 1))
             extra = int(rng.integers(0, REST_EXTRA))
             out.append(rested(Sequence(poses[: k + 1], d.moving, target[: k + 1], "stopped", i), n - k - 1 + extra))
-        rev = cfg.get("reversed", "auto")
+        rev = cfg.reversed
         if rev == "auto" and action in REVERSIBLE:
             tr = ramp(n, n - 1 - s1, n - 1 - s0)
             out.append(Sequence(poses[::-1].copy(), d.moving, tr, "reversed_positive", i, frame_weight=end_weights(tr, ew)))
@@ -362,19 +350,22 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
                 dep = poses[k:].copy()
                 out.append(Sequence(dep, d.moving, np.zeros(len(dep), np.float32), "departure", i))
                 out.append(Sequence(turned_back(poses, d.moving, k), d.moving, np.zeros(n, np.float32), "turned_back", i))
-        if cfg.get("wrong_direction", True):
+        if cfg.wrong_direction:
             wrong = poses.copy()
             wrong[:, d.moving, :2] = 2 * poses[0, d.moving, :2] - poses[:, d.moving, :2]
             out.append(Sequence(wrong, d.moving, np.zeros(n, np.float32), "wrong_direction", i))
-    rest = int(cfg.get("rest_extra", REST_EXTRA)) if action in rest_actions else 0
+    rest = int(cfg.rest_extra) if action in rest_actions else 0
     if rest > 0:  # the stopped copies have rested already
         out = [s if s.kind == "stopped" else rested(s, int(rng.integers(0, rest + 1))) for s in out]
     return out
 
 
-def _actions(cfg: dict, key: str, default) -> set[str]:
+def _actions(names, key: str) -> set[str]:
     """The canonical actions a config list names (aliases accepted; an unknown name is an InputError)."""
-    return {parse_action(a) for a in cfg.get(key, default)}
+    try:
+        return {parse_action(a) for a in names}
+    except TypeError:
+        raise InputError(f"{key}: expected a list of actions, got {names!r}") from None
 
 
 def rested(seq: Sequence, extra: int) -> Sequence:
@@ -387,7 +378,8 @@ def rested(seq: Sequence, extra: int) -> Sequence:
     return replace(seq, poses=poses, target=target, frame_weight=fw)
 
 
-def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, cfg: dict) -> list[Sequence]:
+def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator,
+                         cfg: AugmentationConfig | Mapping | None = None) -> list[Sequence]:
     """Labelled sequences for the 6-way classifier.
 
     Each demonstration (plus its time warps and a sparse copy) carries its action as ``label``
@@ -395,8 +387,9 @@ def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, c
     :func:`frame_labels`): "none" before the span, the action once 60% of the span is done,
     no label in between (too early to tell). Extra "none" examples: the idle start of each
     demonstration plus the first 10% of its span. Demonstrations without a known action are
-    skipped.
+    skipped. ``cfg``: its ``warps``, ``sparse`` and ``none`` (:class:`~lfo.models.config.AugmentationConfig`).
     """
+    cfg = section(AugmentationConfig, cfg, "augmentation")
     out: list[Sequence] = []
     for i, d in enumerate(demos):
         if d.action not in ACTIONS:
@@ -407,14 +400,14 @@ def classifier_sequences(demos: list[Demonstration], rng: np.random.Generator, c
         s0, s1 = span_frames(d, n)
         target = ramp(n, s0, s1)
         out.append(Sequence(poses, d.moving, target, "own", i, label))
-        for f in cfg.get("warps", [0.6, 1.6]):
+        for f in cfg.warps:
             wp, src = time_warp(poses, float(f))
             out.append(Sequence(wp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), f"warp{f}", i, label))
         speed = mean_speed(d)
-        if cfg.get("sparse", 1) and s1 - s0 >= 4 and speed > 0:
+        if cfg.sparse and s1 - s0 >= 4 and speed > 0:
             sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
             out.append(Sequence(sp, d.moving, np.interp(src, np.arange(n), target).astype(np.float32), "sparse", i, label))
-        if cfg.get("none", True):
+        if cfg.none:
             early = s0 + max(1, int(0.1 * (s1 - s0)))
             seg = poses[: early + 1]
             if len(seg) >= 5:

@@ -51,16 +51,16 @@ MEMBER_SEED_STEP = 7919
 
 @dataclass
 class EventHParams:
-    """Hyper-parameters of the slot model (see tasks/task/events.yaml)."""
+    """Hyper-parameters of the slot model (``events.hparams.<key>=`` of ``python -m lfo.train pipeline=events``)."""
 
-    hidden: int = 64  # GRU units per direction
+    hidden: int = 32  # GRU units per direction
     layers: int = 1
     dropout: float = 0.2
     encoder: str = "conv"  # conv (dilated temporal convolutions) | gru (bidirectional)
     context: int = 10  # frames of context either side of the window
     steps: int = 20  # the window (+ context) is resampled to this many time steps
     session_steps: int = 32  # the whole session is resampled to this many steps (0 = no session stream)
-    epochs: int = 40
+    epochs: int = 25
     batch: int = 64
     lr: float = 3e-3
     weight_decay: float = 1e-4

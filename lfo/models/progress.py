@@ -29,6 +29,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 import torch
@@ -38,6 +39,7 @@ from lfo.core.actions import parse_action
 from lfo.core.constants import DEFAULT_SPEED, FPS
 from lfo.core.demonstration import Demonstration
 from lfo.models import persistence, table_lstm
+from lfo.models.config import AugmentationConfig, NetworkConfig, TrainingConfig
 from lfo.models.datasets import (
     VAL_FRACTION,
     Sequence,
@@ -50,12 +52,14 @@ from lfo.models.datasets import (
 )
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.training import Batch, fit
+from lfo.utils.config import section
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.progress/1"
 
-#: Hyper-parameters and their defaults (tasks/model/lstm.yaml documents each).
-HYPER = {"hidden": 64, "layers": 1, "sweep": False, "ensemble": 1}
+#: What a model.json's ``hyper`` lacking a key means (the settings to train with are
+#: :class:`lfo.models.config.NetworkConfig`): one net, no sweep input.
+FILE_DEFAULTS = {"hidden": 64, "layers": 1, "sweep": False, "ensemble": 1}
 #: Seed step between ensemble members (their negatives, validation split and initial weights).
 MEMBER_SEED_STEP = 7919
 
@@ -196,7 +200,7 @@ def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tens
 
 
 def build_net(enc: FeatureEncoder, hyper: dict) -> nn.Module:
-    """The network ``hyper`` (merged with :data:`HYPER`, ``sweep`` resolved to a bool) describes for
+    """The network ``hyper`` (a model.json's resolved settings, ``sweep`` a bool) describes for
     ``enc``'s columns: one :class:`ProgressNet`, or a :class:`ProgressEnsemble` of ``ensemble``."""
     def one() -> ProgressNet:
         return ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
@@ -305,7 +309,7 @@ class ProgressModel:
         self.version = version
         self.speed = float(speed)
         self.fps = float(fps)
-        self.hyper = {**HYPER, **(hyper or {})}
+        self.hyper = {**FILE_DEFAULTS, **(hyper or {})}
         self.info = dict(info or {})
 
     @property
@@ -431,7 +435,7 @@ class ProgressModel:
         state, cfg = persistence.load_model(folder, FORMAT)
         try:
             enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
-            hyper = {**HYPER, **cfg.get("hyper", {})}
+            hyper = {**FILE_DEFAULTS, **cfg.get("hyper", {})}
             net = build_net(enc, hyper)
             action = cfg["action"]
         except KeyError as exc:
@@ -481,22 +485,28 @@ def fit_and_featurize(enc: FeatureEncoder, train: list[Sequence], val: list[Sequ
     featurize(val, enc)
 
 
-def train_progress(demos: list[Demonstration], action: str, feature_set: str = "both", hyper: dict | None = None,
-                   train_cfg: dict | None = None, data_cfg: dict | None = None, seed: int = 0,
+def train_progress(demos: list[Demonstration], action: str, feature_set: str = "both",
+                   hyper: NetworkConfig | Mapping | None = None, train_cfg: TrainingConfig | Mapping | None = None,
+                   data_cfg: AugmentationConfig | Mapping | None = None, seed: int = 0,
                    val_fraction: float = VAL_FRACTION, log_dir: str | None = None, params: dict | None = None,
                    progress_bar: bool = True) -> tuple[ProgressModel, dict]:
     """Train a progress model for ``action`` from ``demos`` (own action + others as negatives).
 
-    A ``val_fraction`` of the demonstrations (by demonstration) gives the logged validation curve
-    (the plateau is on the training loss, see :func:`lfo.models.training.fit`). Returns
-    (model, history); the history also lists the sequence kinds used.
+    ``hyper``, ``train_cfg``, ``data_cfg``: the network, training and augmentation settings
+    (:mod:`lfo.models.config`; a mapping overrides the defaults). A ``val_fraction`` of the
+    demonstrations (by demonstration) gives the logged validation curve (the plateau is on the
+    training loss, see :func:`lfo.models.training.fit`). Returns (model, history); the history
+    also lists the sequence kinds used.
     """
     action = parse_action(action)
     if not any(d.action == action for d in demos):
         raise InputError(f"no demonstrations of {action!r} to train on (got actions {sorted({str(d.action) for d in demos})})")
-    hyper = {**HYPER, **(hyper or {})}
-    hyper["sweep"] = sweep_enabled(hyper["sweep"], action, feature_set)
-    hyper["ensemble"] = ensemble_size(hyper["ensemble"], action)
+    network = section(NetworkConfig, hyper, "network")
+    data_cfg = section(AugmentationConfig, data_cfg, "augmentation")
+    train_cfg = section(TrainingConfig, train_cfg, "training")
+    hyper = {"hidden": int(network.hidden), "layers": int(network.layers),
+             "sweep": sweep_enabled(network.sweep, action, feature_set),
+             "ensemble": ensemble_size(network.ensemble, action)}
     enc = FeatureEncoder(feature_set, params)
     members, hist = [], {}
     for j in range(hyper["ensemble"]):
@@ -504,9 +514,9 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
         rng = np.random.default_rng(member_seed)
         tr_idx, va_idx = split_by_demo(demos, val_fraction, member_seed + 1)
         tr_demos, va_demos = [demos[i] for i in tr_idx], [demos[i] for i in va_idx]
-        train = progress_sequences(tr_demos, action, rng, data_cfg or {})
-        train += rigid_copies(train, int((data_cfg or {}).get("rigid", 3)), rng)
-        val = progress_sequences(va_demos, action, rng, data_cfg or {})
+        train = progress_sequences(tr_demos, action, rng, data_cfg)
+        train += rigid_copies(train, int(data_cfg.rigid), rng)
+        val = progress_sequences(va_demos, action, rng, data_cfg)
         if j == 0:  # one normalisation for every member: the first member's training sequences
             fit_and_featurize(enc, train, val)
         else:

@@ -10,16 +10,19 @@ weights (of the monitored loss) restored at the end, tqdm progress, and TensorBo
 from __future__ import annotations
 
 import copy
+import dataclasses
 import time
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Mapping
 from typing import Sequence as Seq
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
+from lfo.models.config import TrainingConfig
 from lfo.models.datasets import NONE, Sequence, frame_labels
+from lfo.utils.config import section
 
 
 @dataclass
@@ -83,22 +86,12 @@ def batches(items: Seq[Sequence], batch_size: int, rng: np.random.Generator | No
     return [make_batch([items[i] for i in g]) for g in batch_groups(items, batch_size, rng)]
 
 
-DEFAULTS = {
-    # monitor="train": with ~15 demonstrations per action a validation loss is too noisy to
-    # stop on (it bottoms out after one epoch while held-out separation keeps improving);
-    # it is still computed and logged.
-    "lr": 3e-3, "weight_decay": 1e-5, "batch_size": 32, "max_epochs": 60, "patience": 5,
-    "min_delta": 0.01, "monitor": "train", "max_seconds": 110.0, "grad_clip": 1.0, "batches_per_epoch": 20,
-    "lr_drops": 1, "lr_factor": 0.3,
-}
-
-
 def fit(
     net: torch.nn.Module,
     train: Seq[Sequence],
     val: Seq[Sequence],
     loss_fn: Callable[[torch.nn.Module, Batch], torch.Tensor],
-    cfg: dict | None = None,
+    cfg: TrainingConfig | Mapping | None = None,
     seed: int = 0,
     log_dir: str | None = None,
     desc: str = "train",
@@ -111,16 +104,17 @@ def fit(
         train, val: sequences with ``features``; ``val`` may be empty (then the training loss
             decides the plateau).
         loss_fn: ``(net, batch) -> scalar loss``.
-        cfg: overrides of :data:`DEFAULTS` (lr, weight_decay, batch_size, max_epochs, patience,
-            min_delta (relative), lr_drops/lr_factor (at a plateau, multiply the learning rate
-            by lr_factor and go on, up to lr_drops times, before stopping), monitor ("train" or "val": which loss defines the plateau),
-            max_seconds, grad_clip, batches_per_epoch: an epoch is this many
-            mini-batches of freshly shuffled data -- a fixed amount of work whatever the data
-            set's size, so the plateau means the same thing for small and large sets).
+        cfg: :class:`~lfo.models.config.TrainingConfig` (a mapping overrides its defaults): lr,
+            weight_decay, batch_size, max_epochs, patience, min_delta (relative), lr_drops/lr_factor
+            (at a plateau, multiply the learning rate by lr_factor and go on, up to lr_drops
+            times, before stopping), monitor ("train" or "val": which loss defines the plateau),
+            max_seconds, grad_clip, batches_per_epoch (an epoch is this many mini-batches of
+            freshly shuffled data -- a fixed amount of work whatever the data set's size, so the
+            plateau means the same thing for small and large sets).
         seed: seeds torch and the batch order.
         log_dir: TensorBoard folder, or None for no logs.
     """
-    c = {**DEFAULTS, **(cfg or {})}
+    c = dataclasses.asdict(section(TrainingConfig, cfg, "training"))
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     opt = torch.optim.Adam(net.parameters(), lr=float(c["lr"]), weight_decay=float(c["weight_decay"]))

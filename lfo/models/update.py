@@ -19,6 +19,7 @@ import numpy as np
 
 from lfo.core.demonstration import Demonstration
 from lfo.models import persistence
+from lfo.models.config import TrainingConfig
 from lfo.models.datasets import Sequence, demo_poses, progress_sequences, ramp, span_frames
 from lfo.models.progress import ProgressModel, featurize, progress_loss
 from lfo.models.training import fit
@@ -60,11 +61,11 @@ def update(model_dir: str | os.PathLike, positives: list[Demonstration], negativ
         raise InputError("update needs at least one rated trajectory (positives or negatives)")
     seqs = rated_sequences(list(positives), list(negatives), model.speed)
     if replay:
-        seqs += progress_sequences(list(replay), model.action, np.random.default_rng(seed), {})
+        seqs += progress_sequences(list(replay), model.action, np.random.default_rng(seed))
     featurize(seqs, model.encoder)
     model.net.train()
-    hist = fit(model.net, seqs, [], progress_loss, {"lr": lr, "max_epochs": epochs, "patience": epochs + 1,
-                                                      "batches_per_epoch": 4, "batch_size": 16}, seed, None,
+    hist = fit(model.net, seqs, [], progress_loss, TrainingConfig(lr=lr, max_epochs=epochs, patience=epochs + 1,
+                                                                  batches_per_epoch=4, batch_size=16), seed, None,
                desc=f"update-{model.action}", progress_bar=progress_bar)
     folder, tag = persistence.next_version_dir(out_root, model.version)
     parent = model.version

@@ -64,7 +64,10 @@ def agent_choice(cfg) -> tuple[str, dict]:
     """The agent a command was given (``planner=`` wins over the ``agent`` group) and its params."""
     if cfg.planner:
         return str(cfg.planner), {}
-    return str(cfg.agent.name), dict(cfg.agent.get("params") or {})
+    params = cfg.agent.get("params") or {}
+    if not hasattr(params, "items"):
+        raise InputError(f"agent.params: expected the agent's settings (a mapping), got {params!r:.40}")
+    return str(cfg.agent.name), dict(params)
 
 
 def layouts_for(cfg, model) -> tuple[Table, list]:

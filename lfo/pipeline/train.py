@@ -18,6 +18,7 @@ from lfo.utils.errors import InputError
 from lfo.utils.jsonable import jsonable
 
 STAGES = ("models", "agents", "all")
+PIPELINES = ("actions", "events")
 #: Named embedded data sets (``data=rendered``); anything else is a path.
 DEFAULT_DATA = {"synthetic": "geometric", "rendered": "rendered"}
 
@@ -43,6 +44,22 @@ def load_demonstrations(data: str | None, seed: int):
     return path, result
 
 
+def check(cfg: DictConfig) -> str:
+    """What the schema cannot say about a composed train config; returns the task's folder name."""
+    from lfo.core.actions import ACTIONS
+
+    if cfg.stage not in STAGES:
+        raise InputError(f"stage={cfg.stage!r}: expected one of {', '.join(STAGES)}")
+    if cfg.pipeline not in PIPELINES:
+        raise InputError(f"pipeline={cfg.pipeline!r}: expected one of {', '.join(PIPELINES)}")
+    if cfg.pipeline == "events":
+        return "events"
+    if cfg.task is None:
+        raise InputError(f"task=<action> is required: one of {', '.join(ACTIONS)} (or pipeline=events for the "
+                         "event slot model)")
+    return str(cfg.task.name)
+
+
 def train(cfg: DictConfig, multirun: bool = False) -> dict:
     """Run the configured stages; return the summary that is also written to ``summary.json``.
 
@@ -52,22 +69,22 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
     from lfo.utils.atomic import write_json
     from lfo.utils.seeding import seed_everything, set_threads
 
-    if cfg.stage not in STAGES:
-        raise InputError(f"stage={cfg.stage!r}: expected one of {', '.join(STAGES)}")
-    out = artifacts_dir(cfg.artifacts, cfg.task.name, seed=cfg.seed, multirun=multirun)
+    name = check(cfg)
+    events = cfg.pipeline == "events"
+    out = artifacts_dir(cfg.artifacts, name, seed=cfg.seed, multirun=multirun)
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     seed_everything(cfg.seed)
-    set_threads(cfg.get("threads", 1))
+    set_threads(cfg.threads)
     t0 = time.perf_counter()
-    summary: dict = {"task": cfg.task.name, "seed": cfg.seed, "artifacts": str(out)}
+    summary: dict = {"task": name, "seed": cfg.seed, "artifacts": str(out)}
 
-    if cfg.task.name == "events":
+    if events:
         from lfo.pipeline.stages.events import run_events_stage
 
         if not cfg.data:
-            raise InputError("task=events needs data=DIR (e.g. data=../shared/data/ecat_learning)")
-        summary["events"] = run_events_stage(Path(cfg.data), OmegaConf.to_container(cfg.task, resolve=True), out, cfg.seed)
+            raise InputError("pipeline=events needs data=DIR (e.g. data=../shared/data/ecat_learning)")
+        summary["events"] = run_events_stage(Path(cfg.data), OmegaConf.to_object(cfg.events), out, cfg.seed)
     else:
         action = parse_action(cfg.task.action)
         data_path, captures = load_demonstrations(cfg.data, cfg.seed)
@@ -75,8 +92,8 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
         if cfg.stage in ("models", "all"):
             from lfo.pipeline.stages.models import run_models_stage
 
-            summary["models"] = run_models_stage(
-                captures.demos, action, cfg.features, OmegaConf.to_container(cfg.model, resolve=True), out, cfg.seed)
+            summary["models"] = run_models_stage(captures.demos, action, cfg.features, OmegaConf.to_object(cfg.model),
+                                                 out, cfg.seed)
         if cfg.stage in ("agents", "all"):
             from lfo.models.progress import ProgressModel
             from lfo.pipeline.stages.agents import run_agents_stage
@@ -84,9 +101,10 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
             model_dir = out / "progress"
             if not (model_dir / "model.json").exists():
                 raise InputError("no trained progress model here; run stage=models (or stage=all) first", model_dir)
-            agent_cfg = OmegaConf.to_container(cfg.agent, resolve=True)
-            agent_cfg["demonstrations"] = captures.demos
-            summary["agents"] = run_agents_stage(action, ProgressModel.load(model_dir), agent_cfg, out, cfg.seed)
+            summary["agents"] = run_agents_stage(
+                action, ProgressModel.load(model_dir), OmegaConf.to_object(cfg.agents), out, cfg.seed,
+                default_agent=cfg.agent.name, default_params=OmegaConf.to_container(cfg.agent.params, resolve=True),
+                demonstrations=captures.demos)
     summary["seconds"] = round(time.perf_counter() - t0, 2)
     write_json(out / "summary.json", jsonable(summary))
     return summary

@@ -11,7 +11,7 @@ import logging
 import sys
 from pathlib import Path
 
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 

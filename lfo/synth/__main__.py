@@ -11,8 +11,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from lfo.pipeline.commands import run_command
 from lfo.synth.sessions import generate_dataset
-from lfo.utils.cli import run_command
 from lfo.utils.errors import InputError
 
 

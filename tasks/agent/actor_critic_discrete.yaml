@@ -1,5 +1,9 @@
-# Agent option "actor_critic_discrete" (lfo.agents.make("actor_critic_discrete", **params)).
-name: actor_critic_discrete
+# Agent option "actor_critic_discrete": lfo.agents.make("actor_critic_discrete", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("actor_critic_discrete")); these are the values it uses.
+defaults:
+  - actor_critic_discrete_schema
+  - _self_
+
 params:
   hidden: 64            # MLP width
   lr: 0.003             # Adam learning rate

@@ -1,5 +1,9 @@
-# Agent option "greedy_continuous" (lfo.agents.make("greedy_continuous", **params)).
-name: greedy_continuous
+# Agent option "greedy_continuous": lfo.agents.make("greedy_continuous", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("greedy_continuous")); these are the values it uses.
+defaults:
+  - greedy_continuous_schema
+  - _self_
+
 params:
   candidates: 128       # sampled target poses scored per move
   max_steps: 10         # most moves per demonstration

@@ -1,5 +1,9 @@
-# Agent option "lookahead_continuous" (lfo.agents.make("lookahead_continuous", **params)).
-name: lookahead_continuous
+# Agent option "lookahead_continuous": lfo.agents.make("lookahead_continuous", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("lookahead_continuous")); these are the values it uses.
+defaults:
+  - lookahead_continuous_schema
+  - _self_
+
 params:
   width: 6              # beams kept per level
   candidates: 96        # sampled target poses per beam and level

@@ -1,5 +1,9 @@
-# Agent option "lookahead_discrete" (lfo.agents.make("lookahead_discrete", **params)).
-name: lookahead_discrete
+# Agent option "lookahead_discrete": lfo.agents.make("lookahead_discrete", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("lookahead_discrete")); these are the values it uses.
+defaults:
+  - lookahead_discrete_schema
+  - _self_
+
 params:
   width: 4
   max_steps: 10

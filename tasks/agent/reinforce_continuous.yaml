@@ -1,5 +1,9 @@
-# Agent option "reinforce_continuous" (lfo.agents.make("reinforce_continuous", **params)).
-name: reinforce_continuous
+# Agent option "reinforce_continuous": lfo.agents.make("reinforce_continuous", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("reinforce_continuous")); these are the values it uses.
+defaults:
+  - reinforce_continuous_schema
+  - _self_
+
 params:
   hidden: 64            # MLP width
   lr: 0.003             # Adam learning rate

@@ -1,5 +1,9 @@
-# Agent option "reinforce_discrete" (lfo.agents.make("reinforce_discrete", **params)).
-name: reinforce_discrete
+# Agent option "reinforce_discrete": lfo.agents.make("reinforce_discrete", **params). Its arguments, their types and
+# defaults are those of its class (lfo.agents.params_schema("reinforce_discrete")); these are the values it uses.
+defaults:
+  - reinforce_discrete_schema
+  - _self_
+
 params:
   hidden: 64            # MLP width
   lr: 0.003             # Adam learning rate

@@ -16,7 +16,7 @@ def test_agents_stage_writes_everything(tmp_path):
     cfg = {"agents": ["greedy_continuous", "lookahead_discrete", "reinforce_discrete"], "n_layouts": 2,
            "train_seconds": 1.0, "clips": 1, "clips_per_agent": 1, "progress_bar": False,
            "agent_params": {"reinforce_discrete": {"batch": 4, "max_moves": 4}}}
-    rep = run_agents_stage("closer", RuleProgress("closer"), cfg, tmp_path, seed=0)
+    rep = run_agents_stage("closer", RuleProgress("closer"), cfg, tmp_path, seed=0, default_agent="greedy_continuous")
     on_disk = json.loads((tmp_path / "report.json").read_text())
     assert on_disk["action"] == "closer" and set(on_disk["agents"]) == set(cfg["agents"])
     g = on_disk["agents"]["greedy_continuous"]
@@ -49,10 +49,14 @@ def test_stage_rejects_unknown_settings(tmp_path):
         run_agents_stage("closer", RuleProgress("closer"), {"agents": ["teleport"]}, tmp_path)
 
 
-def test_stage_accepts_the_agent_group_node():
-    from lfo.pipeline.stages.agents import _stage_config
-
-    cfg = _stage_config({"name": "lookahead_discrete", "params": {"width": 2}, "demonstrations": [1],
-                         "n_layouts": 5})
-    assert cfg["default_agent"] == "lookahead_discrete" and cfg["agent_params"]["lookahead_discrete"] == {"width": 2}
-    assert cfg["n_layouts"] == 5 and cfg["demonstrations"] == [1]
+def test_the_default_agent_performs_with_its_option_params_and_the_others_with_their_own(tmp_path):
+    """The default agent (the agent option) joins the agents and gets the option's params; the
+    others keep their class's defaults unless agent_params names them."""
+    cfg = {"agents": ["greedy_continuous"], "n_layouts": 1, "clips": 0, "clips_per_agent": 0, "progress_bar": False,
+           "agent_params": {"greedy_continuous": {"max_steps": 1}}}
+    rep = run_agents_stage("closer", RuleProgress("closer"), cfg, tmp_path, seed=0, default_agent="lookahead_discrete",
+                           default_params={"width": 2, "max_steps": 2})
+    assert list(rep["agents"]) == ["lookahead_discrete", "greedy_continuous"]
+    assert rep["default_agent"] == "lookahead_discrete"
+    assert rep["agents"]["greedy_continuous"]["steps_mean"] <= 1
+    assert rep["agents"]["lookahead_discrete"]["steps_mean"] <= 2

@@ -42,7 +42,7 @@ def test_cli_predicts_every_window(synthetic_dirs, tmp_path):
 
 def test_cli_bad_inputs_exit_2_with_one_line(tmp_path, monkeypatch, capsys):
     from lfo.events import main
-    from lfo.utils.cli import run_command
+    from lfo.pipeline.commands import run_command
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "broken.xml").write_text("<project><session", encoding="utf-8")
@@ -58,7 +58,7 @@ def test_cli_bad_inputs_exit_2_with_one_line(tmp_path, monkeypatch, capsys):
 @pytest.mark.slow
 def test_cli_refuses_malformed_xml(synthetic_dirs, tmp_path, monkeypatch, capsys):
     from lfo.events import main
-    from lfo.utils.cli import run_command
+    from lfo.pipeline.commands import run_command
 
     hp = EventHParams(**{**TINY, "epochs": 1})
     w = make_windows(read_sessions(synthetic_dirs[0]), "quant", hp.context, hp.steps, session_steps=hp.session_steps)

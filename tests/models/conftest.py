@@ -7,8 +7,12 @@ import torch
 
 from tests.helpers.handmade import make_demos
 
-TINY = {"hidden": 16}
+#: Tiny, single networks (the defaults train ensembles, with the sweep input for around and past).
+TINY = {"hidden": 16, "ensemble": 1, "sweep": False}
+TINY_CLF = {"hidden": 16, "ensemble": 1}
 TINY_TRAIN = {"max_epochs": 3, "batches_per_epoch": 4, "patience": 3}
+#: Fewer copies than the defaults (no time warps or scaled copies, one stopped copy): seconds, not minutes.
+TINY_DATA = {"warps": [], "stopped": 1, "scale": 0}
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -25,7 +29,7 @@ def demos():
 def tiny_progress(demos):
     from lfo.models.progress import train_progress
 
-    model, _ = train_progress(demos, "around", "both", TINY, TINY_TRAIN, {"warps": [], "stopped": 1}, seed=0,
+    model, _ = train_progress(demos, "around", "both", TINY, TINY_TRAIN, TINY_DATA, seed=0,
                               progress_bar=False)
     return model
 
@@ -36,7 +40,7 @@ def tiny_sweep_progress(demos):
     from lfo.models.progress import train_progress
 
     model, _ = train_progress(demos, "around", "qual", {**TINY, "sweep": True}, TINY_TRAIN,
-                              {"warps": [], "stopped": 1}, seed=0, progress_bar=False)
+                              TINY_DATA, seed=0, progress_bar=False)
     return model
 
 
@@ -46,7 +50,7 @@ def tiny_ensemble_progress(demos):
     from lfo.models.progress import train_progress
 
     model, _ = train_progress(demos, "around", "qual", {**TINY, "sweep": True, "ensemble": 3}, TINY_TRAIN,
-                              {"warps": [], "stopped": 1}, seed=0, progress_bar=False)
+                              TINY_DATA, seed=0, progress_bar=False)
     return model
 
 
@@ -54,5 +58,5 @@ def tiny_ensemble_progress(demos):
 def tiny_classifier(demos):
     from lfo.models.classifier import train_classifier
 
-    clf, _ = train_classifier(demos, "both", TINY, TINY_TRAIN, {"warps": []}, seed=0, progress_bar=False)
+    clf, _ = train_classifier(demos, "both", TINY_CLF, TINY_TRAIN, TINY_DATA, seed=0, progress_bar=False)
     return clf

@@ -55,7 +55,7 @@ def test_max_pool_ensemble_and_label_smoothing_train_save_and_load(demos, tmp_pa
 def test_a_model_json_without_the_new_keys_loads_as_a_single_net(demos, tmp_path):
     from lfo.models.classifier import ClassifierNet, train_classifier
 
-    single, _ = train_classifier(demos, "qual", {"hidden": 8, "pool": "none", "label_smoothing": 0.0},
+    single, _ = train_classifier(demos, "qual", {"hidden": 8, "pool": "none", "label_smoothing": 0.0, "ensemble": 1},
                                  {"max_epochs": 1, "batches_per_epoch": 2}, {"warps": [], "rigid": 0}, seed=0,
                                  progress_bar=False)
     folder = single.save(tmp_path / "legacy")

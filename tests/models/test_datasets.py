@@ -72,7 +72,7 @@ def test_reversal_of_around_is_a_positive_by_default_and_of_closer_a_negative():
 
 def test_departures_of_past_start_at_the_closest_approach_and_are_negatives():
     demos = [d for d in make_demos(2, seed=2) if d.action == "past"]
-    plain = progress_sequences(demos, "past", np.random.default_rng(0), {})
+    plain = progress_sequences(demos, "past", np.random.default_rng(0), {"departures": []})
     assert not any(s.kind == "departure" for s in plain)
     seqs = progress_sequences(demos, "past", np.random.default_rng(0), {"departures": ["past"], "rest_extra": 0})
     dep = [s for s in seqs if s.kind == "departure"]

@@ -11,8 +11,8 @@ from lfo.pipeline.stages.models import run_models_stage
 from lfo.utils.errors import InputError
 from tests.helpers.handmade import make_demo, make_demos
 
-TINY_CFG = {"hidden": 16, "classifier_hidden": 16, "max_epochs": 2, "batches_per_epoch": 3, "rigid": 0,
-            "warps": [], "all_actions": True}
+TINY_CFG = {"network": {"hidden": 16}, "classifier": {"hidden": 16}, "training": {"max_epochs": 2, "batches_per_epoch": 3},
+            "augmentation": {"rigid": 0, "warps": []}, "all_actions": True}
 
 
 def test_stage_writes_models_metrics_and_plots(tmp_path):

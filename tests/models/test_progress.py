@@ -235,13 +235,24 @@ def test_ensemble_size_is_a_count_or_a_table_by_action():
             ensemble_size(bad, "past")
 
 
-def test_the_config_passes_the_ensemble_and_departures_and_the_classifier_keeps_its_own():
-    from lfo.pipeline.stages.models import classifier_hyper, split_config
+def test_the_model_config_has_sections_and_refuses_unknown_keys():
+    from lfo.models.config import ClassifierConfig, model_config
 
-    cfg = {"hidden": 64, "ensemble": {"past": 3, "default": 1}, "departures": ["past"], "sweep": ["around"],
-           "classifier_hidden": 32, "classifier_ensemble": 2}
-    hyper, _, data_cfg = split_config(cfg)
-    assert hyper["ensemble"] == {"past": 3, "default": 1} and data_cfg["departures"] == ["past"]
-    clf = classifier_hyper(hyper, cfg)
-    assert clf["ensemble"] == 2 and clf["hidden"] == 32 and "sweep" not in clf
-    assert "ensemble" not in classifier_hyper(hyper, {k: v for k, v in cfg.items() if k != "classifier_ensemble"})
+    cfg = model_config({"network": {"ensemble": {"past": 3, "default": 1}, "sweep": ["around"]},
+                        "augmentation": {"departures": ["past"]}, "classifier": {"hidden": 32, "ensemble": 2}})
+    assert cfg.network.ensemble == {"past": 3, "default": 1} and cfg.augmentation.departures == ["past"]
+    assert cfg.classifier == ClassifierConfig(hidden=32, ensemble=2) and cfg.network.hidden == 64  # the rest: defaults
+    with pytest.raises(InputError, match="hiden"):
+        model_config({"network": {"hiden": 3}})
+    with pytest.raises(InputError, match="sweeep"):
+        model_config({"sweeep": True})
+
+
+def test_flat_model_overrides_of_earlier_releases_find_their_section():
+    from lfo.pipeline.commands import upgrade_overrides
+
+    argv, notes = upgrade_overrides("train", ["task=toward", "model.hidden=8", "model.classifier_ensemble=2",
+                                              "model.rigid=0", "model.layers=2", "model.network.lr=1"])
+    assert argv == ["task=closer", "model.network.hidden=8", "model.classifier.ensemble=2", "model.augmentation.rigid=0",
+                    "model.network.layers=2", "model.classifier.layers=2", "model.network.lr=1"]
+    assert len(notes) == 4

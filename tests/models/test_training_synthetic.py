@@ -15,9 +15,10 @@ from lfo.models.progress import train_progress
 
 pytestmark = pytest.mark.slow
 
-SMALL = {"hidden": 32}
+SMALL = {"hidden": 32, "ensemble": 1, "sweep": False}
+SMALL_CLF = {"hidden": 32, "ensemble": 1}
 SMALL_TRAIN = {"max_epochs": 12, "patience": 4, "batches_per_epoch": 12}
-SMALL_DATA = {"rigid": 1, "warps": [1.6]}
+SMALL_DATA = {"rigid": 1, "warps": [1.6], "scale": 0, "departures": []}
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +44,7 @@ def test_progress_model_separates_own_action_from_others_and_reversed(split):
 
 def test_classifier_tells_the_five_actions_apart(split):
     train, test = split
-    clf, _ = train_classifier(train, "both", SMALL, SMALL_TRAIN, SMALL_DATA, seed=0, progress_bar=False)
+    clf, _ = train_classifier(train, "both", SMALL_CLF, SMALL_TRAIN, SMALL_DATA, seed=0, progress_bar=False)
     pred = clf.predict_proba(test).argmax(1)
     true = np.array([ACTIONS.index(d.action) for d in test])
     assert np.mean(pred == true) >= 0.9  # small configuration; the full one is measured in docs/models.md

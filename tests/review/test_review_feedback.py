@@ -51,7 +51,7 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
     from lfo.feedback import main
     from lfo.models.progress import ProgressModel, train_progress
     from lfo.review.store import Store
-    from lfo.utils.cli import run_command
+    from lfo.pipeline.commands import run_command
 
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
@@ -61,7 +61,8 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
 
     # the old model: barely trained, it does not tell a full circle from a standstill
     artifacts = tmp_path / "artifacts" / "around"
-    old, _ = train_progress(demos, "around", hyper={"hidden": 16}, train_cfg={"max_epochs": 1}, progress_bar=False)
+    old, _ = train_progress(demos, "around", hyper={"hidden": 16, "ensemble": 1}, train_cfg={"max_epochs": 1},
+                            progress_bar=False)
     old.save(artifacts / "progress")
     old_weights = (artifacts / "progress" / "model.pt").read_bytes()
 
@@ -111,7 +112,7 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
 
 def test_feedback_refuses_a_missing_database(tmp_path, capsys):
     from lfo.feedback import main
-    from lfo.utils.cli import run_command
+    from lfo.pipeline.commands import run_command
 
     with pytest.raises(SystemExit) as exc:
         run_command("feedback", main, ["task=around", f"db={tmp_path / 'nope.sqlite'}"])

@@ -20,7 +20,7 @@ from lfo.synth.default_data import VERSION, default_dataset
 from lfo.synth.kinect import GLYPH_SIDE, MARKERS, KinectCamera, glyph_corners
 from lfo.synth.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_session
 from lfo.synth.sessions import ACTION_FOLDERS, generate_dataset, runs_to_mask, simulate_session
-from lfo.utils.cli import run_command
+from lfo.pipeline.commands import run_command
 from lfo.utils.errors import InputError
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "data"

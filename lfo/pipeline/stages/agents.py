@@ -11,7 +11,9 @@ with the rule-based evaluator and the progress model, times it, and writes into 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Mapping, Optional
 
 import numpy as np
 from tqdm import tqdm
@@ -22,23 +24,24 @@ from lfo.core.demonstration import save_trajectories
 from lfo.evaluate import report as reports
 from lfo.sim2d import Sim2D, Table, measure_speed, random_layouts
 from lfo.utils import atomic
-from lfo.utils.errors import InputError
+from lfo.utils.config import section
 
 #: Evaluation layouts come from seeds ``EVAL_SEED + seed``; training draws far below this.
 EVAL_SEED = 7_000_000
 
-DEFAULTS = {
-    "agents": agent_registry.names(),
-    "default_agent": agent_registry.DEFAULT,
-    "n_layouts": 30,
-    "time_budget": 5.0,  # seconds per demonstration
-    "train_seconds": 60.0,  # per policy-gradient agent
-    "clips": 3,  # clips of the default agent
-    "clips_per_agent": 1,  # clips of every other agent
-    "speed": None,  # m/s; None = the progress model's (measured from the captures) or the default
-    "agent_params": {},  # per-agent keyword overrides
-    "progress_bar": True,
-}
+@dataclass
+class AgentsStageConfig:
+    """The agents stage of ``lfo.train``: who performs, on how many layouts, within what budgets."""
+
+    agents: list = field(default_factory=agent_registry.names)  # the agents that perform (and the default one)
+    n_layouts: int = 30  # unseen random layouts every agent performs
+    time_budget: float = 5.0  # seconds per demonstration
+    train_seconds: float = 60.0  # training budget of each policy-gradient agent
+    clips: int = 3  # top-down clips of the default agent
+    clips_per_agent: int = 1  # clips of every other agent
+    speed: Optional[float] = None  # m/s; null = the progress model's (measured from the captures) or the default
+    agent_params: dict = field(default_factory=dict)  # per-agent argument overrides: {agent: {argument: value}}
+    progress_bar: bool = True
 
 
 def _model_kind(model) -> tuple[str, str]:
@@ -48,29 +51,37 @@ def _model_kind(model) -> tuple[str, str]:
     return kind, str(getattr(model, "version", "v1"))
 
 
-def run_agents_stage(action: str, progress_model, cfg: dict | None, out_dir, seed: int = 0) -> dict:
+def run_agents_stage(action: str, progress_model, cfg: AgentsStageConfig | Mapping | None, out_dir, seed: int = 0,
+                     default_agent: str = agent_registry.DEFAULT, default_params: Mapping | None = None,
+                     demonstrations: list | None = None) -> dict:
     """Run, grade and report every agent on one action; return the report (also ``report.json``).
 
     Args:
         action: the action being performed (must match ``progress_model.action``).
         progress_model: a ProgressModel or RuleProgress (begin/extend/score_poses API).
-        cfg: overrides of :data:`DEFAULTS` (plain dict; omegaconf containers are converted).
+        cfg: the stage's settings (:class:`AgentsStageConfig`; a mapping overrides its defaults).
         out_dir: where the report, plots, trajectories and clips go.
         seed: seeds the layouts, the agents' sampling and the policies.
+        default_agent: the agent whose score is the headline (it performs even if not in ``agents``).
+        default_params: its arguments (the agent option's ``params``); the others keep their class's
+            defaults unless ``agent_params`` names them.
+        demonstrations: the captures, to measure the sliding speed when the model has none.
     """
-    cfg = _stage_config(cfg)
-    demonstrations = cfg.pop("demonstrations", None)
+    cfg = section(AgentsStageConfig, cfg, "agents stage")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    names = list(cfg["agents"])
-    if cfg["default_agent"] not in names:
-        names.insert(0, cfg["default_agent"])
+    params = {str(k): dict(v) for k, v in dict(cfg.agent_params or {}).items()}
+    if default_params:
+        params.setdefault(default_agent, dict(default_params))
+    names = list(cfg.agents)
+    if default_agent not in names:
+        names.insert(0, default_agent)
     # built before any work, so a bad name or parameter fails at once
-    built = {n: agent_registry.make(n, **cfg["agent_params"].get(n, {})) for n in names}
-    speed = cfg["speed"] or getattr(progress_model, "speed", None) or \
+    built = {n: agent_registry.make(n, **params.get(n, {})) for n in names}
+    speed = cfg.speed or getattr(progress_model, "speed", None) or \
         (measure_speed(demonstrations) if demonstrations else None)
     sim = Sim2D(Table(block_size=float(getattr(progress_model, "block_size", Table().block_size))), speed=speed)
-    layouts = random_layouts(int(cfg["n_layouts"]), EVAL_SEED + seed, sim.table)
+    layouts = random_layouts(int(cfg.n_layouts), EVAL_SEED + seed, sim.table)
     kind, version = _model_kind(progress_model)
     results, curves, demos_by_agent = {}, {}, {}
     for name, agent in built.items():
@@ -78,16 +89,15 @@ def run_agents_stage(action: str, progress_model, cfg: dict | None, out_dir, see
         if agent.learns:
             agent.seed = seed
             t0 = time.perf_counter()
-            curve = agent.fit(progress_model, sim, seconds=float(cfg["train_seconds"]),
-                              progress_bar=bool(cfg["progress_bar"]))
+            curve = agent.fit(progress_model, sim, seconds=float(cfg.train_seconds), progress_bar=bool(cfg.progress_bar))
             entry["train_seconds"] = round(time.perf_counter() - t0, 3)
             entry["curve"] = curve
             curves[agent.name] = curve
             save_policy(agent, out / "policies", name)
         rng = np.random.default_rng(seed)
         demos = []
-        for layout in tqdm(layouts, desc=f"{action} {agent.name}", disable=not cfg["progress_bar"], leave=False):
-            demos.append(agent.perform(layout, progress_model, sim, rng, time_budget=float(cfg["time_budget"])))
+        for layout in tqdm(layouts, desc=f"{action} {agent.name}", disable=not cfg.progress_bar, leave=False):
+            demos.append(agent.perform(layout, progress_model, sim, rng, time_budget=float(cfg.time_budget)))
         figures, per_frame, grades = reports.measure(demos, progress_model, action)
         entry.update(figures)
         results[name] = entry
@@ -96,44 +106,14 @@ def run_agents_stage(action: str, progress_model, cfg: dict | None, out_dir, see
     report = {
         "format": "lfo.agents-report/1", "action": action, "seed": seed, "progress_model": kind,
         "model_version": version, "n_layouts": len(layouts), "layout_seed": EVAL_SEED + seed,
-        "speed": sim.speed, "default_agent": cfg["default_agent"], "agents": results,
+        "speed": sim.speed, "default_agent": default_agent, "agents": results,
         "reference": reports.reference(action),
     }
-    default = results[cfg["default_agent"]]
+    default = results[default_agent]
     report["headline"] = reports.headline(results, default)
     report["plots"] = reports.write_figures(report, curves, demos_by_agent, out)
-    report["clips"] = reports.write_clips(action, demos_by_agent, cfg["default_agent"], int(cfg["clips"]),
-                                          int(cfg["clips_per_agent"]), version, out)
+    report["clips"] = reports.write_clips(action, demos_by_agent, default_agent, int(cfg.clips),
+                                          int(cfg.clips_per_agent), version, out)
     atomic.write_json(out / "report.json", report)
     atomic.write_text(out / "report.md", reports.report_markdown(report))
     return report
-
-
-def _stage_config(cfg) -> dict:
-    """Merge ``cfg`` over :data:`DEFAULTS`. Accepts an agent group node (``name`` = the default
-    agent, ``params`` = its parameters) and ``demonstrations`` (captures, for the speed)."""
-    cfg = _plain(cfg or {})
-    demos = cfg.pop("demonstrations", None)
-    if "name" in cfg:
-        cfg.setdefault("default_agent", cfg.pop("name"))
-    params = cfg.pop("params", None)
-    unknown = sorted(set(cfg) - set(DEFAULTS))
-    if unknown:
-        raise InputError(f"agents stage: unknown settings {unknown}; expected some of {sorted(DEFAULTS)}")
-    merged = {**DEFAULTS, **cfg}
-    merged["agent_params"] = dict(merged["agent_params"] or {})
-    if params:
-        merged["agent_params"].setdefault(merged["default_agent"], dict(params))
-    merged["demonstrations"] = demos
-    return merged
-
-
-def _plain(cfg) -> dict:
-    try:
-        from omegaconf import DictConfig, OmegaConf
-
-        if isinstance(cfg, DictConfig):
-            cfg = OmegaConf.to_container(cfg, resolve=True)
-    except ImportError:  # omegaconf ships with hydra, a core dependency
-        pass
-    return dict(cfg)

@@ -13,11 +13,14 @@ Outputs in ``out_dir``: ``model/`` (state dict + JSON), ``metrics.json``, ``resu
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
@@ -27,12 +30,37 @@ from lfo.features.encode import FEATURE_SETS, check_set
 from lfo.features.events import feature_names, session_features
 from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
 from lfo.utils.atomic import write_json, write_text
+from lfo.utils.config import section
 from lfo.utils.errors import InputError
 
-_DEFAULTS = {"folds": 5, "split_seeds": 1, "feature_sets": list(FEATURE_SETS), "decoders": list(DECODERS),
-             "hparams": {}, "progress": True, "workers": 0}
+
+@dataclass
+class EventsConfig:
+    """The events pipeline (``python -m lfo.train pipeline=events``; ``tasks/events/cv.yaml``)."""
+
+    folds: int = 5  # cross-validation folds, split by SESSION (stratified by class file)
+    split_seeds: int = 1  # repeat the cross-validation with this many fold shuffles (seed, seed+1, ...)
+    feature_sets: list = field(default_factory=lambda: list(FEATURE_SETS))  # qual | quant | both
+    #: crf = joint MAP over training label combinations per window; crf_seq = + Viterbi over a
+    #: session's windows; independent = per-slot argmax
+    decoders: list = field(default_factory=lambda: list(DECODERS))
+    hparams: EventHParams = field(default_factory=EventHParams)
+    progress: bool = True  # progress bars
+    workers: int = 0  # processes for the cross-validation (0 = up to 2; results do not depend on it)
+
+
 #: The windows the cross-validation jobs read; set before the worker processes fork, so they inherit it.
 _JOB_WINDOWS: dict[str, WindowSet] = {}
+
+
+def events_config(value: EventsConfig | Mapping | None) -> EventsConfig:
+    """``value`` as an :class:`EventsConfig` (a mapping's ``hparams`` is a mapping of overrides too)."""
+    if isinstance(value, EventsConfig):
+        return value
+    raw = {k: v for k, v in dict(value or {}).items() if k != "name"}  # name: the task yaml of earlier releases
+    if "hparams" in raw:
+        raw["hparams"] = section(EventHParams, raw["hparams"], "events.hparams")
+    return section(EventsConfig, raw, "events")
 
 
 def session_folds(sessions: list[LearningSession], k: int, seed: int) -> dict[str, int]:
@@ -100,13 +128,13 @@ def _ticker(tick, n: int):
     return lambda _future: tick(n)
 
 
-def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
+def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, seed: int = 0) -> dict:
     """Cross-validate the slot model on ``data_path``, train the best configuration, write reports.
 
     Args:
         data_path: an ``ecat_learning`` XML file or folder of them.
-        cfg: the task config (``tasks/task/events.yaml``): folds, split_seeds, feature_sets,
-            decoders, hparams, progress, workers (processes for the cross-validation; 0 = up to 2).
+        cfg: the pipeline's settings (:class:`EventsConfig`; a mapping overrides its defaults,
+            ``hparams`` too).
         out_dir: where ``model/``, ``metrics.json``, ``results.md`` and the confusion PNGs go.
         seed: base seed of the fold splits and of training.
 
@@ -114,47 +142,44 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
         A summary dict (best configuration, its mean scores, paths, seconds).
     """
     t0 = time.perf_counter()
-    cfg = {**_DEFAULTS, **{k: v for k, v in dict(cfg or {}).items() if k != "name"}}
-    unknown = set(cfg) - set(_DEFAULTS)
-    if unknown:
-        raise InputError(f"unknown events option(s) {sorted(unknown)}; expected some of {sorted(_DEFAULTS)}")
-    for fs in cfg["feature_sets"]:
+    cfg = events_config(cfg)
+    for fs in cfg.feature_sets:
         check_set(fs)
-    for dec in cfg["decoders"]:
+    for dec in cfg.decoders:
         if dec not in DECODERS:
             raise InputError(f"unknown decoder {dec!r}; expected some of {', '.join(DECODERS)}")
-    hp = EventHParams.from_dict(cfg["hparams"])
+    hp = cfg.hparams
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     sessions = [s for s in read_sessions(data_path) if s.events]
-    if len(sessions) < int(cfg["folds"]):
-        raise InputError(f"{len(sessions)} labelled sessions, fewer than folds={cfg['folds']}", data_path)
+    if len(sessions) < int(cfg.folds):
+        raise InputError(f"{len(sessions)} labelled sessions, fewer than folds={cfg.folds}", data_path)
     both = {s.key: session_features(s, "both") for s in sessions}
     n_qual = len(feature_names("qual"))
     cols = {"qual": slice(0, n_qual), "quant": slice(n_qual, None), "both": slice(None)}
     windows = {fs: make_windows(sessions, fs, hp.context, hp.steps, {k: v[:, cols[fs]] for k, v in both.items()},
-                                hp.session_steps) for fs in cfg["feature_sets"]}
+                                hp.session_steps) for fs in cfg.feature_sets}
 
-    configs = [(fs, dec) for fs in cfg["feature_sets"] for dec in cfg["decoders"]]
+    configs = [(fs, dec) for fs in cfg.feature_sets for dec in cfg.decoders]
     runs: dict[str, list[dict]] = {f"{fs}/{dec}": [] for fs, dec in configs}
     held: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {k: [] for k in runs}
     base_runs: list[dict] = []
     jobs = []
-    first = windows[cfg["feature_sets"][0]]
-    for ss in range(int(cfg["split_seeds"])):
-        fold = session_folds(sessions, int(cfg["folds"]), seed + ss)
-        for k in range(int(cfg["folds"])):
-            jobs += [(fs, list(cfg["decoders"]), hp, fold, k, seed + ss, seed + 1000 * ss + k)
-                     for fs in cfg["feature_sets"]]
+    first = windows[cfg.feature_sets[0]]
+    for ss in range(int(cfg.split_seeds)):
+        fold = session_folds(sessions, int(cfg.folds), seed + ss)
+        for k in range(int(cfg.folds)):
+            jobs += [(fs, list(cfg.decoders), hp, fold, k, seed + ss, seed + 1000 * ss + k)
+                     for fs in cfg.feature_sets]
             tr, te = fold_split(first, fold, k)
             base_runs.append({"split_seed": seed + ss, "fold": k, **scores(majority_baseline(tr, te), te.labels)})
-    workers = int(cfg["workers"]) or min(2, os.cpu_count() or 1)
+    workers = int(cfg.workers) or min(2, os.cpu_count() or 1)
     bar = None
-    if cfg["progress"]:
+    if cfg.progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(jobs) * len(cfg["decoders"]), desc=f"events CV ({workers} workers)", leave=False)
+        bar = tqdm(total=len(jobs) * len(cfg.decoders), desc=f"events CV ({workers} workers)", leave=False)
     _JOB_WINDOWS.clear()
     _JOB_WINDOWS.update(windows)
     try:
@@ -172,7 +197,7 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
 
     fs, dec = best.split("/")
     t1 = time.perf_counter()
-    final = EventModel.fit(windows[fs], fs, hp, _training_loss(dec), seed=seed, progress=bool(cfg["progress"]))
+    final = EventModel.fit(windows[fs], fs, hp, _training_loss(dec), seed=seed, progress=bool(cfg.progress))
     final.decoder = dec
     train_seconds = time.perf_counter() - t1
     final.save(out_dir / "model")
@@ -181,10 +206,10 @@ def run_events_stage(data_path, cfg: dict, out_dir, seed: int = 0) -> dict:
     plots = confusion_plots(out_dir, true, pred)
     metrics = {
         "format": "lfo.events.metrics/1",
-        "protocol": {"split": "by session, stratified by class file", "folds": int(cfg["folds"]),
-                     "split_seeds": int(cfg["split_seeds"]), "seed": seed, "sessions": len(sessions),
+        "protocol": {"split": "by session, stratified by class file", "folds": int(cfg.folds),
+                     "split_seeds": int(cfg.split_seeds), "seed": seed, "sessions": len(sessions),
                      "windows": int(len(windows[fs].labels)), "data": str(data_path)},
-        "hparams": vars(hp), "configs": summaries, "baseline_majority": summarise(base_runs), "best": best,
+        "hparams": dataclasses.asdict(hp), "configs": summaries, "baseline_majority": summarise(base_runs), "best": best,
         "final_model": {"path": "model", "feature_set": fs, "decoder": dec, "train_seconds": train_seconds,
                         "loss_history": final.history, "allowed_combinations": len(final.combos)},
         "confusion_png": plots, "cv_seconds": cv_seconds,

@@ -1,0 +1,243 @@
+"""Every command's config schema: typed dataclasses Hydra composes ``tasks/*.yaml`` and overrides against.
+
+One source of defaults (the dataclasses here and in the layers they configure:
+:mod:`lfo.models.config`, the agents' own arguments); the yaml files under ``tasks/`` only choose
+group options (``task``, ``model``, ``agent``, ``events``) and Hydra's run folders. The schema
+refuses unknown keys (``model.hiden=3``, ``+key=value``) and wrong types (``n=abc``) when the
+config is composed, before any work starts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from omegaconf import MISSING
+
+from lfo import agents
+from lfo.models.config import ModelConfig
+from lfo.pipeline.stages.agents import AgentsStageConfig
+from lfo.pipeline.stages.events import EventsConfig
+
+
+@dataclass
+class TaskConfig:
+    """One action to perform (``tasks/task/<name>.yaml``; ``toward`` and ``next`` are aliases)."""
+
+    name: str = MISSING  # the artifacts folder's name: the canonical action
+    action: str = MISSING  # the action (closer | away | next_to | past | around)
+
+
+@dataclass
+class AgentConfig:
+    """An agent option (``tasks/agent/<name>.yaml``): its registered name and its arguments."""
+
+    name: str = MISSING
+    params: Any = field(default_factory=dict)  # typed per agent: the arguments of its class
+
+
+@dataclass
+class TrainConfig:
+    """``python -m lfo.train``."""
+
+    pipeline: str = "actions"  # actions (capture -> models -> agents for task=<action>) | events (the slot model)
+    task: Optional[TaskConfig] = None  # the action (required by the actions pipeline)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    agent: AgentConfig = MISSING  # the default agent, whose score is the headline (tasks/agent/)
+    agents: AgentsStageConfig = field(default_factory=AgentsStageConfig)  # the agents stage
+    events: EventsConfig = field(default_factory=EventsConfig)  # the events pipeline (tasks/events/)
+    #: null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
+    data: Optional[str] = None
+    features: str = "qual"  # qual | quant | both (qual measured best on the real captures: docs/models.md)
+    seed: int = 0
+    threads: int = 1  # torch CPU threads (0 = torch's default); small nets run fastest on one
+    stage: str = "all"  # models | agents | all
+    artifacts: Optional[str] = None  # default artifacts/<task>/
+
+
+@dataclass
+class PerformConfig:
+    """``python -m lfo.perform``."""
+
+    task: TaskConfig = MISSING
+    agent: AgentConfig = MISSING
+    configs: Optional[str] = None  # an lfo.configs/1 file; null = n random layouts from seed
+    out: str = MISSING  # output folder; DIR/trajectories.json is written
+    n: int = 30  # random layouts when configs is null
+    seed: int = 0
+    threads: int = 1  # torch CPU threads (0 = torch's default)
+    artifacts: Optional[str] = None  # default artifacts/<task>/ (its progress/ model is the reward)
+    reward: str = "model"  # model = the learned progress function; rules = lfo.evaluate.rules.RuleProgress
+    planner: Optional[str] = None  # alias of agent (formats.md spells it planner=...)
+    sim: str = "2d"  # 2d, or 3d: plan in 2-D, then slide each step with the hand in MuJoCo
+    time_budget: Optional[float] = 5.0  # seconds per demonstration
+    speed: Optional[float] = None  # m/s; null = the model's measured speed
+
+
+@dataclass
+class RenderConfig:
+    """``python -m lfo.render``."""
+
+    task: TaskConfig = MISSING
+    agent: AgentConfig = MISSING
+    out: str = MISSING  # the clips folder (created); out/manifest.json lists the clips
+    n: int = 30  # random layouts when configs is null
+    seed: int = 0
+    configs: Optional[str] = None  # an lfo.configs/1 file instead of random layouts
+    artifacts: Optional[str] = None  # default artifacts/<task>/ (its progress/ model is the reward and the score)
+    reward: str = "model"  # model | rules
+    planner: Optional[str] = None  # alias of agent
+    sim: str = "3d"  # 3d = execute the plan in physics (to = the reached poses); 2d = as planned
+    view: str = "3d"  # 3d = the Kinect's view; topdown = the table seen from above
+    inset: bool = True  # top-down inset in the 3-D view
+    caption: bool = True  # the sentence on the frames; caption=false for the "which sentence" experiment
+    time_budget: Optional[float] = 5.0  # planning seconds per demonstration
+    speed: Optional[float] = None  # m/s; null = the model's measured speed
+    width: int = 640
+    height: int = 480
+
+
+@dataclass
+class ScoreConfig:
+    """``python -m lfo.score``."""
+
+    task: TaskConfig = MISSING  # the action to score
+    trajectories: str = MISSING  # lfo.trajectory/1 list: captured frames or performed steps
+    out: Optional[str] = None  # output file for lfo.scores/1; null = print it to stdout
+    artifacts: Optional[str] = None  # folder holding progress/ (default artifacts/<action>/; newest v*/ wins)
+    model: Optional[str] = None  # a progress model folder to use instead of <artifacts>/progress
+
+
+@dataclass
+class ClassifyConfig:
+    """``python -m lfo.classify``."""
+
+    task: Optional[TaskConfig] = None  # read artifacts/<action>/classifier (default: the newest artifacts/*/classifier)
+    trajectories: str = MISSING  # lfo.trajectory/1 list: captured frames or performed steps
+    artifacts: Optional[str] = None  # folder holding classifier/ (overrides task)
+    model: Optional[str] = None  # a classifier folder to use instead
+    out: Optional[str] = None  # output JSON file; null = print to stdout
+
+
+@dataclass
+class QsrConfig:
+    """``python -m lfo.qsr``."""
+
+    trajectories: Optional[str] = None  # a lfo.trajectory/1 file (JSON list or one object); relative to your cwd
+    out: Optional[str] = None  # null = print to stdout; else write the JSON list to this file (atomically)
+    #: qualitative distance: label -> threshold in block sizes (d <= threshold)
+    argd: dict[str, float] = field(default_factory=lambda: {"close": 1.5, "near": 3.0, "far": 6.0})
+    mos: float = 0.005  # moving-or-static threshold, metres per frame
+    qtc: float = 0.005  # QTC_C quantisation factor, metres per frame
+
+
+@dataclass
+class CaptureConfig:
+    """``python -m lfo.capture``."""
+
+    path: str = MISSING  # a files.param, a session folder, or a folder searched recursively
+    out: str = MISSING  # trajectories file to write (JSON list), written atomically
+    margin: int = 15  # frames kept before and after each annotation span
+    plot: Optional[str] = None  # folder for one top-down PNG per demonstration (null = no plots)
+    markers: Optional[str] = None  # glyph prototypes; null = the nearest markers.json beside/above the sessions
+    smooth: int = 3  # moving-average window in frames (0 = no smoothing)
+    max_speed: float = 2.0  # m/s; faster single-frame jumps are rejected as flicker
+    reroute: bool = True  # refill gaps during which a block went round the other one, hidden behind it
+    hold_next_take: bool = True  # after a span, hold the scene at the take's end once the mover rests and leaves
+    quiet: bool = False  # no progress bar
+
+
+@dataclass
+class SynthConfig:
+    """``python -m lfo.synth``."""
+
+    out: Optional[str] = None  # folder to write <Action>/Session<k>/files.param (+ truth.json) into; required
+    n: int = 20  # performances per action (sessions of at most 20)
+    seed: int = 0
+    mode: str = "geometric"  # geometric (camera model) | rendered (MuJoCo RGB-D through cv2.aruco)
+    overwrite: bool = False  # replace an existing synthetic set at out
+
+
+@dataclass
+class ReplayConfig:
+    """``python -m lfo.replay``."""
+
+    path: str = MISSING  # a session folder or its files.param (ECAT)
+    annotation: str = MISSING  # the annotation id (e.g. a4); a failed lookup lists the session's ids
+    out: str = MISSING  # the MP4 to write (H.264, 30 fps)
+    topdown: bool = False  # put a top-down view beside the camera view
+    margin: int = 15  # frames shown before and after the annotated span
+    width: int = 640
+    height: int = 480
+
+
+@dataclass
+class ReviewConfig:
+    """``python -m lfo.review``."""
+
+    clips: Optional[str] = None  # folder with manifest.json (lfo.clips/1) or the manifest; null = what the db holds
+    db: str = "review.sqlite"  # the SQLite database (created and migrated on start; never wiped)
+    host: str = "127.0.0.1"  # 0.0.0.0 to let raters on the lab network connect
+    port: int = 8000
+    per_rater: Optional[int] = None  # items per rater per experiment (null = every item)
+    seed: int = 0  # seeds the per-rater queue shuffles
+    log_level: str = "info"  # request log level (info logs every request)
+
+
+@dataclass
+class FeedbackConfig:
+    """``python -m lfo.feedback``."""
+
+    task: TaskConfig = MISSING
+    agent: AgentConfig = MISSING  # the agent that re-performs (tasks/agent/)
+    db: str = "review.sqlite"  # the review database (python -m lfo.review db=...)
+    artifacts: Optional[str] = None  # default artifacts/<task>/; its progress/ holds the model versions
+    grades: Optional[str] = None  # optional CSV to import first: rater, clip, grade[, comment][, wrong_step]
+    positive_above: float = 7.0  # mean grade above this -> positive
+    negative_below: float = 3.0  # mean grade below this -> negative
+    interactive: bool = True  # a rater's "went wrong at step k" mark -> the trajectory from step k on is a negative
+    version: Optional[str] = None  # learn from and re-perform the clips of this model version (null = the most graded)
+    out: Optional[str] = None  # folder for the new clips (default <artifacts>/clips-<new version>)
+    epochs: int = 8  # fine-tuning epochs of the update
+    lr: float = 0.001
+    seed: int = 0
+    planner: Optional[str] = None  # alias of agent
+    time_budget: Optional[float] = 5.0  # planning seconds per demonstration
+    sim: str = "2d"  # 3d = execute in MuJoCo physics before rendering; 2d = as planned
+    view: Optional[str] = None  # 3d | topdown; null = the view of the rated clips
+    inset: bool = True
+    width: int = 640
+    height: int = 480
+    per_rater: Optional[int] = None  # A/B items per rater (null = all)
+
+
+@dataclass
+class EventsCommandConfig:
+    """``python -m lfo.events``."""
+
+    path: Optional[str] = None  # an ecat_learning XML file or a folder of them; relative to your cwd
+    out: Optional[str] = None  # output JSON file (written atomically); null = print to stdout
+    artifacts: str = "artifacts/events"  # the trained model is read from <artifacts>/model
+    decoder: Optional[str] = None  # null = the model's own (crf | crf_seq | independent)
+
+
+#: Each command's schema, stored as ``<command>_schema`` (its yaml's first default).
+COMMANDS: dict[str, type] = {
+    "train": TrainConfig, "perform": PerformConfig, "render": RenderConfig, "score": ScoreConfig,
+    "classify": ClassifyConfig, "qsr": QsrConfig, "capture": CaptureConfig, "synth": SynthConfig,
+    "replay": ReplayConfig, "review": ReviewConfig, "feedback": FeedbackConfig, "events": EventsCommandConfig,
+}
+
+
+def register() -> None:
+    """Store every schema in Hydra's ConfigStore (idempotent; called before any config is composed)."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    for name, schema in COMMANDS.items():
+        cs.store(name=f"{name}_schema", node=schema)
+    cs.store(group="task", name="task_schema", node=TaskConfig)
+    cs.store(group="model", name="lstm_schema", node=ModelConfig)
+    cs.store(group="events", name="cv_schema", node=EventsConfig)
+    for name in agents.names():
+        cs.store(group="agent", name=f"{name}_schema", node=AgentConfig(name=name, params=agents.params_schema(name)()))
