@@ -2,7 +2,7 @@
 
 Predicts the slot labels (``Subject, Theme, Object, Verb, Prep``, in the data's own vocabulary)
 of every labelled window of ``ecat_learning`` XML files with the model that
-``python -m lfo.train task=events`` trained, and writes a JSON list of
+``python -m lfo.train pipeline=events`` trained, and writes a JSON list of
 ``{"file", "session", "start", "end", "slots": {...}}``.
 """
 

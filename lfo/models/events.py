@@ -423,7 +423,7 @@ class EventModel:
         meta_path = folder / persistence.CONFIG
         if not meta_path.exists() or not (folder / persistence.WEIGHTS).exists():
             raise InputError("no event model here (model.json + model.pt); train one with "
-                             "`python -m lfo.train task=events`", folder)
+                             "`python -m lfo.train pipeline=events`", folder)
         state, meta = persistence.load_model(folder, FORMAT)
         if meta["feature_names"] != feature_names(meta["feature_set"]):
             raise InputError("the model's feature names differ from this version's features; retrain it", meta_path)

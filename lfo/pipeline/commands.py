@@ -45,8 +45,8 @@ def upgrade_overrides(config_name: str, argv: Sequence[str]) -> tuple[list[str],
     """
     out, notes = [], []
     parts = [_split(a) for a in argv]
-    for arg, p in zip(argv, parts):
-        if p and p[0] in ("+", "~") and not p[1].startswith("hydra"):
+    for arg in argv:
+        if arg[:1] in ("+", "~") and not arg.lstrip("+~").startswith("hydra"):
             raise InputError(f"{arg}: adding or deleting keys is not allowed; the settings are fixed by the schema "
                              f"(python -m lfo.{config_name} --help lists them)")
     events = config_name == "train" and any(p and p[1] == "task" and p[2] == "events" for p in parts)

@@ -1,4 +1,4 @@
-"""``python -m lfo.train task=events``: the manner x path slot model, cross-validated by session.
+"""``python -m lfo.train pipeline=events``: the manner x path slot model, cross-validated by session.
 
 Sessions (never windows) are split into folds, stratified by class file, so no near-copy of a
 test window is ever trained on. Every feature set (qual / quant / both) is trained with the
