@@ -1,4 +1,4 @@
-"""``python -m lfo.qsr trajectories=FILE [argd.close=1.2 qtc=0.002 ...] [out=FILE]``.
+"""``python -m lfo.qsr trajectories=FILE [argd.close=1.2 qtc=0.002 orient.aligned=15 touch=0.05 ...] [out=FILE]``.
 
 Prints the per-frame qualitative relations of each trajectory (A = moving block, B = static
 block) as a JSON list of ``lfo.qsr/1`` objects, in QSRLib's vocabulary, so users can inspect

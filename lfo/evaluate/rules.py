@@ -35,11 +35,11 @@ import math
 
 import numpy as np
 
+from lfo.core import footprints
 from lfo.core.actions import ACTIONS, parse_action
 from lfo.core.angles import wrap_pi
 from lfo.core.constants import BLOCK_SIZE
 from lfo.core.demonstration import Demonstration
-from lfo.sim2d import geometry
 from lfo.sim2d.rule_progress import CONTACT, RuleProgress, RuleState
 
 #: Block sizes of interpenetration still read as touching, not overlapping (tracking noise in captures).
@@ -63,7 +63,7 @@ def measure(poses: np.ndarray, moving: int, block_size: float = BLOCK_SIZE) -> d
     bs = block_size
     m, s = poses[:, moving], poses[:, 1 - moving]
     d = np.linalg.norm(m[:, :2] - s[:, :2], axis=1) / bs
-    g = geometry.gap(m, s, bs) / bs
+    g = footprints.gap(m, s, bs) / bs
     bearing = np.arctan2(m[:, 1] - s[:, 1], m[:, 0] - s[:, 0])
     sweep = float(np.sum(wrap_pi(np.diff(bearing)))) if len(poses) > 1 else 0.0
     p0, p1 = m[0, :2], m[-1, :2]
@@ -79,7 +79,7 @@ def measure(poses: np.ndarray, moving: int, block_size: float = BLOCK_SIZE) -> d
     return {
         "d0": float(d[0]), "d1": float(d[-1]), "g0": float(g[0]), "g1": float(g[-1]),
         "min_gap": float(g.min()), "contact": bool(g.min() <= CONTACT),
-        "overlap_end": bool(geometry.overlap(m[-1], s[-1], bs, tol=OVERLAP_TOL * bs)),
+        "overlap_end": bool(footprints.overlap(m[-1], s[-1], bs, tol=OVERLAP_TOL * bs)),
         "sweep_deg": math.degrees(sweep), "u": u, "lateral": lateral, "beyond": beyond,
         "length": length / bs,
     }

@@ -27,6 +27,14 @@ d.argd=closer/same/     3      argd change: to a smaller / the same / a larger b
   farther
 ======================  =====  ==============================================================
 
+``feature_set="qual_rel"`` adds the relations of the end state (how the cubes stand to each
+other, which "next to" is about), after the qualitative columns:
+
+======================  =====  ==============================================================
+orient=<l>              k      relative yaw mod 90 degrees: aligned (<= 20) / oblique / diagonal
+rcc=dc/ec/po            3      footprints disconnected / touching (within ``touch``) / overlapping
+======================  =====  ==============================================================
+
 Changes of mos and QTC are not included: they are accelerations, need two frames of history,
 and would break the one-frame ``prev`` continuation; the sequence model sees consecutive
 frames anyway.
@@ -38,11 +46,24 @@ import numpy as np
 
 from lfo.core.constants import BLOCK_SIZE
 from lfo.features import quantitative
-from lfo.features.qsr import CARDIR_EQ, CARDIR_LABELS, QSRParams, argd_index, cardir_index, qtc_symbols
+from lfo.features.qsr import (
+    CARDIR_EQ,
+    CARDIR_LABELS,
+    RCC_LABELS,
+    QSRParams,
+    argd_index,
+    cardir_index,
+    orient_index,
+    qtc_symbols,
+    rcc_index,
+)
 from lfo.utils.errors import InputError
 
 #: Selectable feature sets (``features=`` in the train config).
-FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both")
+FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both", "qual_rel")
+#: The sets with qualitative columns, and those that also have the end-state relations.
+_QUALITATIVE = ("qual", "both", "qual_rel")
+_RELATIONAL = ("qual_rel",)
 
 #: Frames per chunk: keeps every temporary in cache (about 4x faster than whole batches).
 _CHUNK_FRAMES = 4096
@@ -52,8 +73,9 @@ _D_CARDIR = ("ccw", "same", "cw", "other")
 _D_ARGD = ("closer", "same", "farther")
 
 
-def qualitative_names(params: QSRParams | None = None) -> list[str]:
-    """Names of the qualitative columns for ``params`` (argd labels vary with it)."""
+def qualitative_names(params: QSRParams | None = None, relations: bool = False) -> list[str]:
+    """Names of the qualitative columns for ``params`` (argd labels vary with it); ``relations``:
+    with the end-state relations (orient, rcc) after them."""
     params = params or QSRParams()
     names = [f"cardir={c}" for c in CARDIR_LABELS]
     names += [f"argd={c}" for c in params.argd_labels]
@@ -61,6 +83,9 @@ def qualitative_names(params: QSRParams | None = None) -> list[str]:
     names += [f"qtc.{q}={s}" for q in _QTC_SLOTS for s in _SYMBOLS]
     names += [f"d.cardir={c}" for c in _D_CARDIR]
     names += [f"d.argd={c}" for c in _D_ARGD]
+    if relations:
+        names += [f"orient={c}" for c in params.orient_labels]
+        names += [f"rcc={c}" for c in RCC_LABELS]
     return names
 
 
@@ -77,15 +102,16 @@ def feature_names(feature_set: str = "both", params: QSRParams | None = None) ->
     names = []
     if feature_set in ("quant", "both"):
         names += list(quantitative.NAMES)
-    if feature_set in ("qual", "both"):
-        names += qualitative_names(params)
+    if feature_set in _QUALITATIVE:
+        names += qualitative_names(params, feature_set in _RELATIONAL)
     return names
 
 
-def group_sizes(params: QSRParams | None = None) -> list[int]:
+def group_sizes(params: QSRParams | None = None, relations: bool = False) -> list[int]:
     """Symbols per qualitative one-hot group, in column order (their sum is the qualitative width)."""
     params = params or QSRParams()
-    return [len(CARDIR_LABELS), len(params.argd_values), 2, 2, 3, 3, 3, 3, len(_D_CARDIR), len(_D_ARGD)]
+    sizes = [len(CARDIR_LABELS), len(params.argd_values), 2, 2, 3, 3, 3, 3, len(_D_CARDIR), len(_D_ARGD)]
+    return sizes + ([len(params.orient_values), len(RCC_LABELS)] if relations else [])
 
 
 def _relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
@@ -97,15 +123,16 @@ def _relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndar
     return np.stack([cardir_index(a, b), argd_index(dist, np.asarray(params.argd_values) * block_size)])
 
 
-def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams) -> np.ndarray:
+def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, block_size: float | None = None) -> np.ndarray:
     """Each frame's symbol in every group of :func:`group_sizes`: int8 (groups, frames), -1 where undefined.
 
     ``relations`` (2, 2, frames): :func:`_relations` of these frames and of their previous ones.
+    ``block_size``: given, the end-state relations (orient, rcc) too.
     """
     a, b = cur[..., 0, :2], cur[..., 1, :2]
     pa, pb = before[..., 0, :2], before[..., 1, :2]
     unknown = has_prev <= 0
-    codes = np.empty((len(group_sizes(params)), len(cur)), dtype=np.int8)
+    codes = np.empty((len(group_sizes(params, block_size is not None)), len(cur)), dtype=np.int8)
     (cd, ai), (pcd, pai) = relations
     codes[0], codes[1] = cd, ai
     for g, (p, pp) in enumerate(((a, pa), (b, pb)), start=2):
@@ -116,7 +143,10 @@ def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams) -> n
     eq = (cd == CARDIR_EQ) | (pcd == CARDIR_EQ)
     codes[8] = np.where(eq, np.where(cd == pcd, 1, 3), d_cardir)
     codes[9] = np.sign(ai.astype(np.int16) - pai) + 1
-    codes[2:, unknown] = -1
+    codes[2:10, unknown] = -1
+    if block_size is not None:  # both depend on this frame alone: defined on a first frame too
+        codes[10] = orient_index(cur[..., 0, 2], cur[..., 1, 2], params.orient_values)
+        codes[11] = rcc_index(cur[..., 0, :], cur[..., 1, :], block_size, params.touch)
     return codes
 
 
@@ -188,9 +218,10 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
     nq = len(quantitative.COLUMNS)
     quant = feature_set in ("quant", "both")
+    rel = feature_set in _RELATIONAL
     dim = len(feature_names(feature_set, params))
-    sizes = group_sizes(params)
-    relations = _pair_relations(ext, block_size, params) if feature_set in ("qual", "both") else None
+    sizes = group_sizes(params, rel)
+    relations = _pair_relations(ext, block_size, params) if feature_set in _QUALITATIVE else None
     # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
     # processed in cache-sized chunks, each written feature-axis first (contiguous column
     # writes) and transposed once into the output.
@@ -200,30 +231,36 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         buf = np.empty((dim, e - s), dtype=np.float32)
         if quant:
             quantitative.compute(cur[s:e], before[s:e], has_prev[s:e], params.mos, buf)
-        if feature_set in ("qual", "both"):
-            codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params)
+        if feature_set in _QUALITATIVE:
+            codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
+                                       block_size if rel else None)
             _onehot(codes, sizes, buf[nq if quant else 0:])
         out[s:e] = buf.T
     return out.reshape(lead + (dim,))
 
 
 def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRParams | None = None,
-                     prev=None) -> tuple[np.ndarray, np.ndarray]:
+                     prev=None, feature_set: str = "qual") -> tuple[np.ndarray, np.ndarray]:
     """The qualitative features as (their distinct rows (U, D) float32, every frame's row (..., T) int64).
 
-    ``rows[index] == extract(poses, moving, block_size, "qual", params, prev)`` exactly, without
+    ``rows[index] == extract(poses, moving, block_size, feature_set, params, prev)`` exactly, without
     writing the one-hot row of every frame: a batch of agent continuations holds a few dozen
     distinct rows, and the progress model projects each once (:mod:`lfo.models.table_lstm`).
-    Same arguments and errors as :func:`extract`.
+    ``feature_set``: ``qual`` or ``qual_rel`` (the sets without continuous columns). Same
+    arguments and errors as :func:`extract`.
     """
+    if feature_set not in ("qual", "qual_rel"):
+        raise InputError(f"extract_distinct: feature set {feature_set!r} has continuous columns; expected qual or qual_rel")
     params = params or QSRParams()
+    rel = feature_set in _RELATIONAL
     cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
     relations = _pair_relations(ext, block_size, params)
-    sizes = group_sizes(params)
+    sizes = group_sizes(params, rel)
     keys = np.empty(len(cur), dtype=np.int64)
     for s in range(0, len(cur), _CHUNK_FRAMES):
         e = min(s + _CHUNK_FRAMES, len(cur))
-        codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params)
+        codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
+                                   block_size if rel else None)
         key = np.zeros(e - s, dtype=np.int64)
         for code, n in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
             key *= n + 1

@@ -16,13 +16,23 @@ import numpy as np
 from lfo.capture.ecat_learning import LearningSession
 from lfo.capture.event_scene import SceneTracks, scene_tracks
 from lfo.core.constants import BLOCK_SIZE
-from lfo.features.encode import check_set
 from lfo.features.qsr import CARDIR_LABELS as CARDIR
 from lfo.features.qsr import QSRParams, argd, cardir, mos, qtc_c
+from lfo.utils.errors import InputError
 
 #: The qualitative distance bins (block sizes) are the progress features' (``QSRParams().argd``).
 _QSR = QSRParams()
 _PAIRS = (("hand", "b0"), ("hand", "b1"), ("b0", "b1"))
+#: The feature sets of the event recordings (the end-state relations of ``qual_rel`` are the
+#: blocks' footprints on a table, which these scenes do not have).
+EVENT_FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both")
+
+
+def check_set(feature_set: str) -> str:
+    """``feature_set`` if it is one of :data:`EVENT_FEATURE_SETS`; InputError otherwise."""
+    if feature_set not in EVENT_FEATURE_SETS:
+        raise InputError(f"unknown event feature set {feature_set!r}; expected one of {', '.join(EVENT_FEATURE_SETS)}")
+    return feature_set
 
 
 @dataclass(frozen=True)

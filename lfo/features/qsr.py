@@ -22,6 +22,17 @@ qtccs      QTC_C ``q1,q2,q4,q5`` in {-1, 0, +1}: q1 (q2) = does A (B) move towar
            or right (+) of the directed line A->B (B->A) through the previous positions; a
            component is 0 unless the point moved more than ``quantum`` metres off the double
            cross's line (QSRLib ``qtccs`` with ``quantisation_factor``; strict ``>``).
+orient     ``aligned oblique diagonal``: the yaw of A relative to B modulo 90 degrees (a square
+           looks the same every quarter turn), 0-45 degrees, binned like argd (the smallest
+           threshold it does not exceed: aligned <= 20, oblique <= 35, diagonal beyond).
+           Not in QSRLib (it has no relation of the blocks' orientations).
+rcc        ``dc ec po``: the two *footprints* (oriented squares), in RCC8's vocabulary:
+           disconnected, externally connected (the gap between them, or how far they
+           interpenetrate, within ``touch`` block sizes: tracking noise of two touching cubes),
+           partially overlapping (deeper). QSRLib's ``rcc8`` relates axis-aligned bounding
+           boxes; two rotated squares' boxes touch while the squares are apart, so the exact
+           footprints are used, and eq / tpp / ntpp (and inverses) cannot happen between two
+           solid cubes of one size (they would be inside one another), so they are po here.
 =========  ==============================================================================
 
 Decisions where QSRLib is subtle (documented in docs/features.md):
@@ -42,6 +53,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from lfo.core import footprints
 from lfo.core.constants import BLOCK_SIZE
 from lfo.utils.errors import InputError
 
@@ -57,6 +69,8 @@ EQ_TOLERANCE = 1e-9
 QTC_SYMBOLS = {-1: "-", 0: "0", 1: "+"}
 #: mos labels.
 MOS_LABELS: tuple[str, str] = ("m", "s")
+#: rcc labels (RCC8's names for the relations two solid cubes can be in).
+RCC_LABELS: tuple[str, str, str] = ("dc", "ec", "po")
 
 
 @dataclass
@@ -68,11 +82,15 @@ class QSRParams:
             scaled by the block size); sorted by value when used.
         mos: moving-or-static threshold, metres per frame.
         qtc: QTC_C quantisation factor, metres per frame.
+        orient: label -> upper bound of the relative yaw mod 90 degrees (degrees, up to 45).
+        touch: block sizes of gap (or interpenetration) within which two footprints touch (rcc ``ec``).
     """
 
     argd: dict[str, float] = field(default_factory=lambda: {"close": 1.5, "near": 3.0, "far": 6.0})
     mos: float = 0.005
     qtc: float = 0.005
+    orient: dict[str, float] = field(default_factory=lambda: {"aligned": 20.0, "oblique": 35.0, "diagonal": 45.0})
+    touch: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.argd, Mapping) or not self.argd:
@@ -87,7 +105,15 @@ class QSRParams:
         if len(set(values)) != len(values):
             raise InputError(f"argd: thresholds must be distinct, got {argd}")
         self.argd = argd
-        for name in ("mos", "qtc"):
+        if not isinstance(self.orient, Mapping) or not self.orient:
+            raise InputError(f"orient: expected a mapping label -> degrees (0-45], got {self.orient!r}")
+        orient = {str(k): _number(v, f"orient.{k}") for k, v in self.orient.items()}
+        bounds = sorted(orient.values())
+        if len(set(bounds)) != len(bounds) or bounds[0] <= 0 or bounds[-1] < 45:
+            raise InputError(f"orient: distinct bounds in (0, 45] degrees, the last 45 (every yaw has a label), "
+                             f"got {orient}")
+        self.orient = orient
+        for name in ("mos", "qtc", "touch"):
             v = _number(getattr(self, name), name)
             if not v >= 0:
                 raise InputError(f"{name}: expected a threshold >= 0 in metres per frame, got {v!r}")
@@ -103,9 +129,20 @@ class QSRParams:
         """argd thresholds in block sizes, ascending."""
         return tuple(sorted(self.argd.values()))
 
+    @property
+    def orient_labels(self) -> tuple[str, ...]:
+        """orient labels sorted by bound."""
+        return tuple(k for k, _ in sorted(self.orient.items(), key=lambda kv: kv[1]))
+
+    @property
+    def orient_values(self) -> tuple[float, ...]:
+        """orient bounds in degrees, ascending."""
+        return tuple(sorted(self.orient.values()))
+
     def to_json(self) -> dict:
         """The ``params`` object of ``lfo.qsr/1``."""
-        return {"argd": {k: self.argd[k] for k in self.argd_labels}, "mos": self.mos, "qtc": self.qtc}
+        return {"argd": {k: self.argd[k] for k in self.argd_labels}, "mos": self.mos, "qtc": self.qtc,
+                "orient": {k: self.orient[k] for k in self.orient_labels}, "touch": self.touch}
 
     @classmethod
     def from_mapping(cls, cfg: Mapping | None) -> "QSRParams":
@@ -113,9 +150,10 @@ class QSRParams:
         if cfg is None:
             return cls()
         kw = {}
-        if cfg.get("argd") is not None:
-            kw["argd"] = dict(cfg["argd"])
-        for name in ("mos", "qtc"):
+        for name in ("argd", "orient"):
+            if cfg.get(name) is not None:
+                kw[name] = dict(cfg[name])
+        for name in ("mos", "qtc", "touch"):
             if cfg.get(name) is not None:
                 kw[name] = cfg[name]
         return cls(**kw)
@@ -259,6 +297,62 @@ def qtc_strings(codes) -> list[str]:
     return [",".join(QTC_SYMBOLS[int(c)] for c in row) for row in codes]
 
 
+# --------------------------------------------------------------------------- relative orientation
+def relative_yaw(theta_a, theta_b) -> np.ndarray:
+    """|yaw of A - yaw of B| modulo 90 degrees, in degrees [0, 45] (a square repeats every quarter turn)."""
+    d = (np.asarray(theta_a, float) - np.asarray(theta_b, float) + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    return np.degrees(np.abs(d))
+
+
+#: Degrees of float noise a relative yaw may exceed a bound by and still be within it (wrapping
+#: the yaw difference to a quarter turn rounds: 20 degrees can come out as 20.000000000000004).
+ORIENT_EPS = 1e-9
+
+
+def orient_index(theta_a, theta_b, bounds: Sequence[float]) -> np.ndarray:
+    """Index of the smallest bound (degrees, ascending) the relative yaw does not exceed: int8 (...)."""
+    b = np.asarray(bounds, float)
+    idx = np.searchsorted(b, relative_yaw(theta_a, theta_b) - ORIENT_EPS, side="left")
+    return np.minimum(idx, b.size - 1).astype(np.int8)
+
+
+def orient(theta_a, theta_b, params: QSRParams | None = None) -> np.ndarray:
+    """orient labels (``aligned``, ...) of A relative to B, shape (...)."""
+    params = params or QSRParams()
+    return np.asarray(params.orient_labels)[orient_index(theta_a, theta_b, params.orient_values)]
+
+
+# --------------------------------------------------------------------------- contact (RCC)
+def rcc_index(pose_a, pose_b, size: float, touch: float = 0.1) -> np.ndarray:
+    """RCC of the two footprints as codes into :data:`RCC_LABELS` (0 dc, 1 ec, 2 po): int8 (...).
+
+    Touching (``ec``) = the squares' separation along their best separating axis
+    (:func:`lfo.core.footprints.separation`) within ``touch`` block sizes either way: a gap that
+    small, or an interpenetration that shallow (tracking noise of two touching cubes). Deeper is
+    ``po``, further ``dc``. (Corner to corner the exact gap can be up to 1.41 times the axis gap.)
+
+    Args:
+        pose_a, pose_b: (..., 3) poses (x, y, theta) of two squares of side ``size`` (metres).
+        touch: block sizes of gap, or of interpenetration, that still count as touching.
+    """
+    pose_a, pose_b = np.broadcast_arrays(np.asarray(pose_a, float), np.asarray(pose_b, float))
+    tol = touch * size
+    d = np.hypot(pose_a[..., 0] - pose_b[..., 0], pose_a[..., 1] - pose_b[..., 1])
+    # Beyond sqrt(2) size + tol no two squares of this size come within tol; within size - tol
+    # their inscribed circles already overlap by more than tol, and the squares contain them.
+    out = np.where(d < size - tol, np.int8(2), np.int8(0))
+    near = (d >= size - tol) & (d <= size * math.sqrt(2) + tol)
+    if near.any():
+        sep = footprints.separation(pose_a[near], pose_b[near], size)
+        out[near] = np.where(sep < -tol, 2, np.where(sep <= tol, 1, 0))
+    return out
+
+
+def rcc(pose_a, pose_b, size: float, touch: float = 0.1) -> np.ndarray:
+    """RCC labels ``dc``/``ec``/``po`` of two footprints, shape (...)."""
+    return np.asarray(RCC_LABELS)[rcc_index(pose_a, pose_b, size, touch)]
+
+
 # --------------------------------------------------------------------------- lfo.qsr/1
 def relations(poses, moving: int, block_size: float = BLOCK_SIZE, params: QSRParams | None = None) -> dict:
     """One ``lfo.qsr/1`` object (without ``index``) for a demonstration's poses.
@@ -270,8 +364,8 @@ def relations(poses, moving: int, block_size: float = BLOCK_SIZE, params: QSRPar
         params: thresholds; default :class:`QSRParams`.
 
     Returns:
-        ``{"format", "params", "cardir", "mos": {"A", "B"}, "argd", "qtccs"}`` with one entry
-        per frame; mos and qtccs are ``None`` on the first frame.
+        ``{"format", "params", "cardir", "mos": {"A", "B"}, "argd", "qtccs", "orient", "rcc"}``
+        with one entry per frame; mos and qtccs are ``None`` on the first frame.
     """
     params = params or QSRParams()
     poses = np.asarray(poses, float)
@@ -299,4 +393,6 @@ def relations(poses, moving: int, block_size: float = BLOCK_SIZE, params: QSRPar
         "mos": {"A": mos_list(mos_a), "B": mos_list(mos_b)},
         "argd": labels.tolist(),
         "qtccs": qtc,
+        "orient": orient(poses[:, moving, 2], poses[:, 1 - moving, 2], params).tolist(),
+        "rcc": rcc(poses[:, moving], poses[:, 1 - moving], block_size, params.touch).tolist(),
     }

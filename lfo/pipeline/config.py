@@ -15,6 +15,7 @@ from typing import Any, Optional
 from omegaconf import MISSING
 
 from lfo import agents
+from lfo.features.qsr import QSRParams
 from lfo.models.config import ModelConfig
 from lfo.pipeline.stages.agents import AgentsStageConfig
 from lfo.pipeline.stages.events import EventsConfig
@@ -126,9 +127,12 @@ class QsrConfig:
     trajectories: Optional[str] = None  # a lfo.trajectory/1 file (JSON list or one object); relative to your cwd
     out: Optional[str] = None  # null = print to stdout; else write the JSON list to this file (atomically)
     #: qualitative distance: label -> threshold in block sizes (d <= threshold)
-    argd: dict[str, float] = field(default_factory=lambda: {"close": 1.5, "near": 3.0, "far": 6.0})
-    mos: float = 0.005  # moving-or-static threshold, metres per frame
-    qtc: float = 0.005  # QTC_C quantisation factor, metres per frame
+    argd: dict[str, float] = field(default_factory=lambda: dict(QSRParams().argd))
+    mos: float = QSRParams.mos  # moving-or-static threshold, metres per frame
+    qtc: float = QSRParams.qtc  # QTC_C quantisation factor, metres per frame
+    #: relative yaw mod 90 degrees: label -> upper bound in degrees (the last must be 45)
+    orient: dict[str, float] = field(default_factory=lambda: dict(QSRParams().orient))
+    touch: float = QSRParams.touch  # block sizes of gap or interpenetration that count as touching (rcc ec)
 
 
 @dataclass

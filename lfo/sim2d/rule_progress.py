@@ -23,11 +23,11 @@ from typing import Sequence
 
 import numpy as np
 
+from lfo.core import footprints
 from lfo.core.actions import parse_action
 from lfo.core.angles import wrap_pi
 from lfo.core.constants import BLOCK_SIZE
 from lfo.core.demonstration import Demonstration
-from lfo.sim2d import geometry
 from lfo.utils.errors import InputError
 
 CONTACT = 0.02  # block sizes: a gap this small counts as touching
@@ -95,7 +95,7 @@ class RuleProgress:
         m, s = first[moving], first[1 - moving]
         state = RuleState(
             p0=m[None, :2].copy(), s0=s[None, :2].copy(), d0=np.array([np.hypot(*(m[:2] - s[:2]))]),
-            g0=np.array([float(geometry.gap(m, s, self.block_size))]),
+            g0=np.array([float(footprints.gap(m, s, self.block_size))]),
             bearing=np.array([math.atan2(m[1] - s[1], m[0] - s[0])]), sweep=np.zeros(1),
             min_gap=np.array([np.inf]), progress=np.zeros(1), last=first[None].copy(), moving=int(moving),
         )
@@ -165,7 +165,7 @@ class RuleProgress:
         else:
             # Exact gaps only where they matter: within 3 block sizes for next_to's progress; for
             # contact (past, around) beyond 1.5 the lower bound (> 0.08 bs) already rules it out.
-            g = geometry.gap(m, s, bs, far=(3.0 if a == "next_to" else 1.5) * bs)
+            g = footprints.gap(m, s, bs, far=(3.0 if a == "next_to" else 1.5) * bs)
             min_gap = np.minimum(st.min_gap[:, None], np.minimum.accumulate(g, axis=1))
         bearing = np.arctan2(rel[..., 1], rel[..., 0])
         prev = np.concatenate([st.bearing[:, None], bearing[:, :-1]], axis=1)

@@ -24,7 +24,7 @@ import numpy as np
 
 from lfo.core.actions import parse_action
 from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_SIDE
-from lfo.sim2d.geometry import overlap
+from lfo.core.footprints import overlap
 
 #: Geometry each action's performances satisfy, in block sizes (checked by the tests).
 AROUND_MIN_SWEEP_DEG = 320.0  # the mover's bearing around the static block covers at least this

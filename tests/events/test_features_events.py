@@ -14,7 +14,7 @@ from lfo.capture.event_scene import (
     scene_tracks,
     usable_faces,
 )
-from lfo.features.encode import FEATURE_SETS
+from lfo.features.events import EVENT_FEATURE_SETS as FEATURE_SETS
 from lfo.features.events import feature_names, session_features
 from tests.helpers.events_synth import BLOCK, UP, face_corners, session_frames
 

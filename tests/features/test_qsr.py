@@ -192,11 +192,12 @@ def test_qtc_coincident_previous_positions_give_zeros():
 # --------------------------------------------------------------------------- params and errors
 def test_params_defaults_overrides_and_errors():
     p = QSRParams()
-    assert p.to_json() == {"argd": {"close": 1.5, "near": 3.0, "far": 6.0}, "mos": 0.005, "qtc": 0.005}
+    assert p.to_json() == {"argd": {"close": 1.5, "near": 3.0, "far": 6.0}, "mos": 0.005, "qtc": 0.005,
+                           "orient": {"aligned": 20.0, "oblique": 35.0, "diagonal": 45.0}, "touch": 0.1}
     q = QSRParams.from_mapping({"argd": {"close": 4.0, "near": 3.0, "far": 6.0}, "qtc": "0.002"})
     assert q.argd_labels == ("near", "close", "far") and q.qtc == 0.002
     for bad in ({"argd": {"close": -1}}, {"argd": {"a": 1.0, "b": 1.0}}, {"mos": float("nan")},
-                {"qtc": -0.1}, {"argd": {}}, {"mos": "fast"}):
+                {"qtc": -0.1}, {"argd": {}}, {"mos": "fast"}, {"touch": -0.1}, {"orient": {"aligned": 20.0}}):
         with pytest.raises(InputError):
             QSRParams.from_mapping(bad)
 

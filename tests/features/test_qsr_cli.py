@@ -27,8 +27,9 @@ def run(args, cwd):
 def validate_qsr(obj, n_frames, argd_labels):
     """Check one lfo.qsr/1 object against ../shared/docs/formats.md."""
     assert obj["format"] == "lfo.qsr/1"
-    assert set(obj) == {"format", "index", "params", "cardir", "mos", "argd", "qtccs"}
-    assert set(obj["params"]) == {"argd", "mos", "qtc"}
+    assert set(obj) == {"format", "index", "params", "cardir", "mos", "argd", "qtccs", "orient", "rcc"}
+    assert set(obj["params"]) == {"argd", "mos", "qtc", "orient", "touch"}
+    assert set(obj["orient"]) <= {"aligned", "oblique", "diagonal"} and set(obj["rcc"]) <= {"dc", "ec", "po"}
     assert set(obj["params"]["argd"]) == set(argd_labels)
     assert len(obj["cardir"]) == len(obj["argd"]) == len(obj["qtccs"]) == n_frames
     assert set(obj["mos"]) == {"A", "B"}
@@ -73,11 +74,13 @@ def test_prints_valid_lfo_qsr_per_trajectory(trajectories, tmp_path):
 def test_overrides_and_out_file(trajectories, tmp_path):
     path, demos = trajectories
     dest = tmp_path / "out" / "qsr.json"
-    res = run([f"trajectories={path}", "argd.close=1.2", "qtc=0.02", "mos=0.1", f"out={dest}"], cwd=tmp_path)
+    res = run([f"trajectories={path}", "argd.close=1.2", "qtc=0.02", "mos=0.1", "orient.aligned=10", "touch=0.05",
+               f"out={dest}"], cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert res.stdout == ""
     out = json.loads(dest.read_text())
-    assert out[0]["params"] == {"argd": {"close": 1.2, "near": 3.0, "far": 6.0}, "mos": 0.1, "qtc": 0.02}
+    assert out[0]["params"] == {"argd": {"close": 1.2, "near": 3.0, "far": 6.0}, "mos": 0.1, "qtc": 0.02,
+                                "orient": {"aligned": 10.0, "oblique": 35.0, "diagonal": 45.0}, "touch": 0.05}
     # 0.01 m/frame is below both thresholds now.
     assert set(out[0]["qtccs"][1:]) == {"0,0,0,0"} and set(out[0]["mos"]["A"][1:]) == {"s"}
     validate_qsr(out[1], len(demos[1].poses()), ["close", "near", "far"])

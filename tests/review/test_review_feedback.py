@@ -50,8 +50,8 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
     from lfo.evaluate.agreement import correlation as spearman
     from lfo.feedback import main
     from lfo.models.progress import ProgressModel, train_progress
-    from lfo.review.store import Store
     from lfo.pipeline.commands import run_command
+    from lfo.review.store import Store
 
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)

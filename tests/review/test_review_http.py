@@ -215,8 +215,8 @@ def test_requests_are_logged(live_server, caplog):
 
 
 def test_the_command_refuses_bad_arguments_with_one_line(tmp_path, capsys):
-    from lfo.review.__main__ import main
     from lfo.pipeline.commands import run_command
+    from lfo.review.__main__ import main
 
     for argv, message in ([f"clips={tmp_path / 'nope'}", f"db={tmp_path / 'r.sqlite'}"], "no clips manifest"), \
                          ([f"db={tmp_path / 'empty.sqlite'}"], "no experiments yet"), \

@@ -26,8 +26,7 @@ import numpy as np
 
 from lfo.capture.ecat_learning import SLOTS, LearningSession, read_sessions
 from lfo.evaluate.events_report import confusion_plots, majority_baseline, results_table, scores, summarise
-from lfo.features.encode import FEATURE_SETS, check_set
-from lfo.features.events import feature_names, session_features
+from lfo.features.events import EVENT_FEATURE_SETS, check_set, feature_names, session_features
 from lfo.models.events import DECODERS, EventHParams, EventModel, WindowSet, make_windows
 from lfo.utils.atomic import write_json, write_text
 from lfo.utils.config import section
@@ -40,7 +39,7 @@ class EventsConfig:
 
     folds: int = 5  # cross-validation folds, split by SESSION (stratified by class file)
     split_seeds: int = 1  # repeat the cross-validation with this many fold shuffles (seed, seed+1, ...)
-    feature_sets: list = field(default_factory=lambda: list(FEATURE_SETS))  # qual | quant | both
+    feature_sets: list = field(default_factory=lambda: list(EVENT_FEATURE_SETS))  # qual | quant | both
     #: crf = joint MAP over training label combinations per window; crf_seq = + Viterbi over a
     #: session's windows; independent = per-slot argmax
     decoders: list = field(default_factory=lambda: list(DECODERS))
