@@ -189,8 +189,9 @@ def continuous_candidates(ep: Episode, rng: np.random.Generator, n: int) -> np.n
 
     A mixture, in block sizes ``bs``: rings around the static block (1.1-6 bs, any bearing),
     Gaussians around the mover (σ = 2 bs and 0.6 bs, for long and fine moves) and a few uniform
-    over the table. Half keep the mover's yaw, half draw a new one. (The original drew from one
-    Gaussian with σ = 2 m on the static block: nearly uniform over the table.)
+    over the table. Half keep the mover's yaw, a quarter take the static block's (square with it,
+    as "next to" ends), a quarter draw a new one. (The original drew from one Gaussian with
+    σ = 2 m on the static block: nearly uniform over the table.)
     """
     bs = ep.sim.block_size
     ext = np.array(ep.sim.table.extent)
@@ -203,7 +204,8 @@ def continuous_candidates(ep: Episode, rng: np.random.Generator, n: int) -> np.n
     near = ep.mover[:2] + rng.normal(0, 0.6 * bs, (k[2], 2))
     uni = rng.uniform(ext[:2], ext[2:], (k[3], 2))
     xy = np.concatenate([ring, far, near, uni])
-    yaw = np.where(rng.random(n) < 0.5, ep.mover[2], rng.uniform(-math.pi / 4, math.pi / 4, n))
+    keep, drawn = rng.random(n), rng.uniform(-math.pi / 4, math.pi / 4, n)
+    yaw = np.select([keep < 0.5, keep < 0.75], [ep.mover[2], ep.static[2]], drawn)
     return np.column_stack([xy, yaw])
 
 

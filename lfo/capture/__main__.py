@@ -1,7 +1,8 @@
 """``python -m lfo.capture path=DIR_OR_FILE out=FILE [margin=15] [plot=DIR] [hold_next_take=true]``.
 
 Captured ECAT sessions -> demonstrations on the table plane, written as one ``lfo.trajectory/1``
-list; prints a summary table (sessions, demonstrations per action, frames, faces dropped,
+list (the 15-class recordings, ``path=../shared/data/ecat_learning``, as closer / away / past
+demonstrations on their support plane, one row per recording file); prints a summary table (sessions, demonstrations per action, frames, faces dropped,
 frames filled, frames held at a take's end, salience disagreements). Bad input: one line on stderr, exit 2, no output file.
 """
 
@@ -26,13 +27,15 @@ def summary(result: CaptureResult) -> str:
             "flicker", "gaps rerouted", "frames held", "salience disagree", "skipped"]
     rows = []
     per = {r.session: Counter() for r in result.reports}
-    for d in result.demos:
-        per[d.source["session"]][d.action] += 1
+    for d in result.demos:  # a recording's report is its file's (``pushto``), its session ``pushto/pushto1``
+        key = d.source["session"]
+        per[key if key in per else key.split("/")[0]][d.action] += 1
     for r in result.reports:
         rows.append([r.session, r.demonstrations, *(per[r.session][a] for a in ACTIONS), r.frames, r.faces_dropped,
                      r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.frames_held, r.salience_disagreements, r.skipped])
     total = Counter(d.action for d in result.demos)
-    rows.append([f"total ({len(result.reports)} sessions)", len(result.demos), *(total[a] for a in ACTIONS),
+    unit = "recording files" if result.demos and "recording" in (result.demos[0].source or {}) else "sessions"
+    rows.append([f"total ({len(result.reports)} {unit})", len(result.demos), *(total[a] for a in ACTIONS),
                  *(sum(row[i] for row in rows) for i in range(2 + len(ACTIONS), len(head)))])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
     fmt = lambda row: "  ".join(str(x).rjust(w) if i else str(x).ljust(w) for i, (x, w) in enumerate(zip(row, widths)))
@@ -67,6 +70,9 @@ def main(cfg: DictConfig) -> int:
         for note in r.notes:
             if "skipped" in note or "never seen" in note:
                 print(f"warning: {r.session}: {note}", file=sys.stderr)
+    skipped = sum(r.skipped for r in result.reports)
+    if skipped:
+        print(f"warning: {skipped} session(s) or annotation(s) could not be used (listed above)", file=sys.stderr)
     if not result.demos:
         raise InputError(f"no demonstrations could be cut ({result.warnings} annotation(s) skipped, see warnings)",
                          path)

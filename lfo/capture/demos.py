@@ -233,7 +233,9 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
     """Every session under ``path`` -> demonstrations in the table frame.
 
     Args:
-        path: a ``files.param``, a session folder, or a folder searched recursively.
+        path: a ``files.param``, a session folder, or a folder searched recursively; or the
+            15-class recordings (``*.xml``, :mod:`lfo.capture.recordings`), read as closer /
+            away / past demonstrations (the options below are the ECAT sessions').
         margin: frames kept before and after each annotation span.
         markers: glyph prototypes file; default: the nearest ``markers.json`` beside or above the
             sessions; where none is found the glyph codes are not checked (a note says so).
@@ -255,6 +257,10 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
     path = Path(path)
     if margin < 0:
         raise InputError(f"margin={margin}: expected frames >= 0")
+    from lfo.capture.recordings import is_recordings, load_recordings
+
+    if is_recordings(path):  # the 15-class recordings: whole sessions, on their support plane
+        return load_recordings(path, progress)
     sessions = find_sessions(path)
     mpath = Path(markers) if markers else find_markers(path)
     prototypes = load_markers(mpath) if mpath else None

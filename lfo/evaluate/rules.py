@@ -9,8 +9,10 @@ interpenetrate by more than 0.1 bs (less is tracking noise of two touching cubes
 
 - **closer**: 1 if ``d1 <= 0.7 d0`` and the blocks do not overlap at the end; 0.5 if ``d1 <= 0.9 d0``.
 - **away**: 1 if ``d1 >= d0 / 0.7``; 0.5 if ``d1 >= d0 / 0.9``.
-- **next_to**: only if not adjacent before (``g0 > 0.5 bs``): 1 if ``g1 <= 0.5 bs`` and no overlap
-  at the end; 0.5 if ``g1 <= 1 bs``.
+- **next_to**: only if not adjacent before (``g0 > 0.5 bs``): 1 if the mover ends *adjacent and
+  aligned*: centres within 1.3 bs, the relative yaw within 20° (mod 90°) and no overlap at the
+  end (the original system's evaluator: side by side, faces flush); 0.5 if ``g1 <= 1 bs`` (it
+  came up to the other cube, but not beside it, or askew).
 - **past**: on the motion line from the mover's start to its end, with ``u`` the static block's
   projection (0 = start, 1 = end): 1 if ``0 < u < 1``, the mover ends ``>= 1 bs`` beyond the
   projection, the static block is within 3 bs of the line (alongside, not far off) and there is
@@ -40,10 +42,15 @@ from lfo.core.actions import ACTIONS, parse_action
 from lfo.core.angles import wrap_pi
 from lfo.core.constants import BLOCK_SIZE
 from lfo.core.demonstration import Demonstration
+from lfo.features.qsr import relative_yaw
 from lfo.sim2d.rule_progress import CONTACT, RuleProgress, RuleState
 
 #: Block sizes of interpenetration still read as touching, not overlapping (tracking noise in captures).
 OVERLAP_TOL = 0.1
+#: "next to": the largest centre distance (block sizes) and relative yaw (degrees, mod 90) of an
+#: ending beside the other cube (the original system's automatic evaluator).
+ADJACENT = 1.3
+ALIGNED_DEG = 20.0
 
 
 def _span_poses(demo: Demonstration) -> np.ndarray:
@@ -81,7 +88,7 @@ def measure(poses: np.ndarray, moving: int, block_size: float = BLOCK_SIZE) -> d
         "min_gap": float(g.min()), "contact": bool(g.min() <= CONTACT),
         "overlap_end": bool(footprints.overlap(m[-1], s[-1], bs, tol=OVERLAP_TOL * bs)),
         "sweep_deg": math.degrees(sweep), "u": u, "lateral": lateral, "beyond": beyond,
-        "length": length / bs,
+        "length": length / bs, "yaw1_deg": float(relative_yaw(m[-1, 2], s[-1, 2])),
     }
 
 
@@ -99,7 +106,7 @@ def grade(q: dict, action: str) -> float:
     if action == "next_to":
         if q["g0"] <= 0.5:
             return 0.0
-        if q["g1"] <= 0.5 and not q["overlap_end"]:
+        if q["d1"] <= ADJACENT and q["yaw1_deg"] <= ALIGNED_DEG + 1e-9 and not q["overlap_end"]:
             return 1.0
         return 0.5 if q["g1"] <= 1.0 else 0.0
     if action == "past":

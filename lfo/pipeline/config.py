@@ -159,6 +159,7 @@ class SynthConfig:
     n: int = 20  # performances per action (sessions of at most 20)
     seed: int = 0
     mode: str = "geometric"  # geometric (camera model) | rendered (MuJoCo RGB-D through cv2.aruco)
+    style: str = "shared"  # the performer: shared | short | long | fast | hesitant | curvy | hidden (lfo.synth.performer)
     overwrite: bool = False  # replace an existing synthetic set at out
 
 

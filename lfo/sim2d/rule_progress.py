@@ -5,7 +5,9 @@ same quantities as the rule-based evaluator :mod:`lfo.evaluate.rules` (which re-
 
 - closer: ``(1 - d / d0) / 0.4``: 1 at 0.6 of the start distance;
 - away: ``(d / d0 - 1) / (1 / 0.68 - 1)``: 1 at 1.47 times the start distance;
-- next_to: the footprint gap closed from its start value down to 0.25 block sizes;
+- next_to: the centre distance closed from its start value down to 1.15 block sizes (adjacent:
+  the rule wants 1.3), times a factor that falls from 1 to 0.6 as the relative yaw goes from 15
+  to 30 degrees (mod 90: side by side means faces flush), halved while the footprints overlap;
 - past: the distance travelled along the start->B direction, out to 1.5 block sizes beyond B,
   times a factor that falls from 1 to 0 as B lies 2.5..4 block sizes off the motion line;
 - around: the net bearing swept round B over 330°.
@@ -25,12 +27,14 @@ import numpy as np
 
 from lfo.core import footprints
 from lfo.core.actions import parse_action
-from lfo.core.angles import wrap_pi
+from lfo.core.angles import wrap_pi, wrap_quarter
 from lfo.core.constants import BLOCK_SIZE
 from lfo.core.demonstration import Demonstration
 from lfo.utils.errors import InputError
 
 CONTACT = 0.02  # block sizes: a gap this small counts as touching
+NEXT_TO_END = 1.15  # block sizes: the centre distance at which next_to's progress reaches 1
+SKEW_FLOOR = 0.6  # next_to's progress factor for an ending 30 degrees or more askew
 
 
 @dataclass
@@ -159,25 +163,28 @@ class RuleProgress:
         rel = m[..., :2] - s[..., :2]
         d = np.linalg.norm(rel, axis=-1)
         a = self.action
-        if a in ("closer", "away"):  # the gap never enters their progress: skip the costliest part
+        if a in ("closer", "away", "next_to"):  # the gap never enters their progress: skip the costliest part
             g = None
             min_gap = np.broadcast_to(st.min_gap[:, None], d.shape)
         else:
-            # Exact gaps only where they matter: within 3 block sizes for next_to's progress; for
-            # contact (past, around) beyond 1.5 the lower bound (> 0.08 bs) already rules it out.
-            g = footprints.gap(m, s, bs, far=(3.0 if a == "next_to" else 1.5) * bs)
+            # Exact gaps only where they matter: for contact (past, around) beyond 1.5 block sizes
+            # the lower bound (> 0.08 bs) already rules it out.
+            g = footprints.gap(m, s, bs, far=1.5 * bs)
             min_gap = np.minimum(st.min_gap[:, None], np.minimum.accumulate(g, axis=1))
         bearing = np.arctan2(rel[..., 1], rel[..., 0])
         prev = np.concatenate([st.bearing[:, None], bearing[:, :-1]], axis=1)
         sweep = st.sweep[:, None] + np.cumsum(wrap_pi(bearing - prev), axis=1)
-        d0, g0 = st.d0[:, None], st.g0[:, None]
+        d0 = st.d0[:, None]
         if a == "closer":
             p = (1 - d / np.maximum(d0, 1e-9)) / 0.4
         elif a == "away":
             p = (d / np.maximum(d0, 1e-9) - 1) / (1 / 0.68 - 1)
         elif a == "next_to":
-            p = (g0 - g) / np.maximum(g0 - 0.25 * bs, 1e-9)
-            p = np.where(g <= 0.25 * bs, 1.0, p)
+            p = (d0 - d) / np.maximum(d0 - NEXT_TO_END * bs, 1e-9)
+            p = np.where(d <= NEXT_TO_END * bs, 1.0, p)
+            skew = np.degrees(np.abs(wrap_quarter(m[..., 2] - s[..., 2])))
+            p = p * (1.0 - (1.0 - SKEW_FLOOR) * np.clip((skew - 15.0) / 15.0, 0.0, 1.0))
+            p = np.where(footprints.separation(m, s, bs) < -0.1 * bs, 0.5 * p, p)
         elif a == "past":
             axis = st.s0 - st.p0
             axis = axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-9)

@@ -1,4 +1,4 @@
-"""``python -m lfo.synth out=DIR [n=20 seed=0 mode=geometric|rendered overwrite=false]``: synthetic ECAT sessions.
+"""``python -m lfo.synth out=DIR [n=20 seed=0 mode=geometric|rendered style=shared overwrite=false]``: synthetic ECAT sessions.
 
 A scripted performer seen through a Kinect-like camera (:mod:`lfo.synth.sessions`), written
 first into a temporary folder beside ``out`` and renamed when complete.
@@ -34,7 +34,8 @@ def main(cfg) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
-        paths = generate_dataset(tmp, n, seed, str(cfg.mode), progress=lambda j: tqdm(j, desc="synth", unit="session"))
+        paths = generate_dataset(tmp, n, seed, str(cfg.mode), progress=lambda j: tqdm(j, desc="synth", unit="session"),
+                                 style=str(cfg.style))
         if out.exists():
             shutil.rmtree(out)
         tmp.rename(out)

@@ -16,7 +16,9 @@ from pathlib import Path
 
 from lfo.synth.sessions import generate_dataset
 
-VERSION = 2  # 2: "around" starts 1.6-3.3 block sizes off (was 1.6-2.6), as people did (1.4-3.3)
+#: 2: "around" starts 1.6-3.3 block sizes off (was 1.6-2.6), as people did (1.4-3.3);
+#: 3: "next to" ends side by side, centres 1.06-1.21 block sizes apart (was up to 1.4; people: 1.0-1.08).
+VERSION = 3
 #: Performances per action in the default set (one session per action, as the real ones).
 N_PER_ACTION = 20
 COMPLETE_MARKER = "dataset.json"  # written last by generate_dataset

@@ -28,10 +28,45 @@ from lfo.core.footprints import overlap
 
 #: Geometry each action's performances satisfy, in block sizes (checked by the tests).
 AROUND_MIN_SWEEP_DEG = 320.0  # the mover's bearing around the static block covers at least this
-NEXT_TO_RANGE = (1.05, 1.4)  # final centre distance of "next to"
+NEXT_TO_RANGE = (1.03, 1.28)  # final centre distance of "next to" (side by side: the evaluator wants <= 1.3)
 CLEAR = math.sqrt(2.0) + 0.08  # a centre distance at which two squares cannot touch, any yaws
 
 InView = Callable[[np.ndarray], np.ndarray]  # (N, 2) table xy -> (N,) bool: the camera sees it
+
+
+@dataclass(frozen=True)
+class Style:
+    """How one performer performs: the parameters in which people differ.
+
+    The defaults are the shared performer of ``../shared/data/ecat`` as :class:`Performer` has
+    always scripted it (the default data set is unchanged by them); :data:`STYLES` are performers
+    drawn far from it, for testing models on people they never saw.
+    """
+
+    speed: tuple[float, float] = (0.22, 0.4)  # mean hand speed of a slide, m/s (drawn per performance)
+    flatness: tuple[float, float] = (1.6, 2.4)  # velocity bell (t(1-t))^q: 2 = minimum jerk, lower = a flat cruise
+    pauses: float = 0.6  # chance of a pause between two sub-movements of a slide
+    bend: float = 0.14  # path curvature: sideways control-point spread, fraction of the path's length
+    start: float = 1.0  # start distances scaled (how far apart a performance begins)
+    reach: float = 1.0  # end distances scaled: where closer stops, how far away goes, past's and around's offsets
+    side: float = 0.5  # chance of passing on the left (past) / going counter-clockwise (around)
+    overshoot: float = 0.0  # chance a slide overshoots its end by 10-25% and is brought back
+    hide: float = 1.0  # how long the hand hides the cube: 1 = while sliding; 2 = twice as long before and after
+
+    def to_json(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+
+SHARED = Style()
+#: Performers far from the shared one (each differs in two or three parameters).
+STYLES: dict[str, Style] = {
+    "short": Style(start=0.8, reach=0.6, speed=(0.18, 0.3)),  # small movements, stops early
+    "long": Style(start=1.15, reach=1.6, speed=(0.35, 0.6)),  # big sweeping movements
+    "fast": Style(speed=(0.5, 0.85), flatness=(1.1, 1.6), pauses=0.1),  # quick, even strokes
+    "hesitant": Style(speed=(0.12, 0.22), pauses=1.0, overshoot=0.5),  # slow, stop-and-go, corrects overshoots
+    "curvy": Style(bend=0.4, side=0.85, overshoot=0.2),  # wide arcs, always the same side
+    "hidden": Style(hide=3.0, speed=(0.2, 0.32)),  # the hand covers the cube long before and after
+}
 
 
 @dataclass
@@ -119,7 +154,8 @@ def bell(tau: np.ndarray, q: float) -> np.ndarray:
 
 
 def speed_profile(rng: np.random.Generator, length: float, fps: float = FPS,
-                  speed: tuple[float, float] = (0.22, 0.4), flatness: tuple[float, float] = (1.6, 2.4)) -> np.ndarray:
+                  speed: tuple[float, float] = (0.22, 0.4), flatness: tuple[float, float] = (1.6, 2.4),
+                  pauses: float = 0.6) -> np.ndarray:
     """Arc-length fraction (T,) from 0 to 1: one to three skewed bell-shaped sub-movements.
 
     The hand's mean speed is drawn from ``speed`` (m/s; the real spans last 40-100 frames and
@@ -138,7 +174,7 @@ def speed_profile(rng: np.random.Generator, length: float, fps: float = FPS,
         gamma = rng.uniform(0.85, 1.3)  # skew: early or late velocity peak
         tau = (np.arange(1, n + 1) / n) ** gamma
         out.append(bounds[i] + frac * bell(tau, rng.uniform(*flatness)))
-        if i < k - 1 and rng.random() < 0.6:
+        if i < k - 1 and rng.random() < pauses:
             out.append(np.full(int(rng.integers(2, 12)), bounds[i + 1]))
     s = np.concatenate(out)
     s[-1] = 1.0
@@ -174,6 +210,7 @@ class Performer:
         fps: frame rate.
         camera_xy: optional (2,) camera position on the table plane: performers mostly set a
             cube down with its two glyph sides (local +x and +y faces) towards the camera.
+        style: how this performer performs (:class:`Style`; default the shared performer).
     """
 
     rng: np.random.Generator
@@ -182,6 +219,7 @@ class Performer:
     in_view: InView | None = None
     fps: float = FPS
     camera_xy: np.ndarray | None = None
+    style: Style = SHARED
 
     def set_down_yaw(self, xy: np.ndarray) -> float:
         """A yaw for a cube placed at ``xy``: glyph sides towards the camera, or (sometimes) any."""
@@ -210,8 +248,12 @@ class Performer:
     # -- layouts --------------------------------------------------------------------------------
     def start_distance(self, action: str) -> tuple[float, float]:
         """Range of start centre distances (block sizes) from which ``action`` is performed."""
-        return {"closer": (3.5, 6.5), "away": (1.55, 2.8), "next_to": (3.0, 6.0),
-                "past": (2.6, 5.0), "around": (1.6, 3.3)}[action]
+        lo, hi = {"closer": (3.5, 6.5), "away": (1.55, 2.8), "next_to": (3.0, 6.0),
+                  "past": (2.6, 5.0), "around": (1.6, 3.3)}[action]
+        if self.style.start == 1.0:
+            return lo, hi
+        floor = {"closer": 2.2, "away": 1.5, "next_to": 2.0, "past": 2.0, "around": 1.6}[action]
+        return max(floor, lo * self.style.start), max(floor + 0.3, hi * self.style.start)
 
     def sample_layout(self, action: str, moving: int, static: np.ndarray | None = None) -> np.ndarray:
         """A random non-overlapping layout (2, 3) from which ``action`` can start.
@@ -268,8 +310,10 @@ class Performer:
                 return path, turn, cw
         return None
 
-    def _curve(self, a: np.ndarray, e: np.ndarray, bend: float = 0.14, arrive: np.ndarray | None = None) -> np.ndarray:
-        """A gently curved cubic Bezier from ``a`` to ``e``; ``arrive`` = final approach direction."""
+    def _curve(self, a: np.ndarray, e: np.ndarray, bend: float | None = None, arrive: np.ndarray | None = None) -> np.ndarray:
+        """A gently curved cubic Bezier from ``a`` to ``e``; ``arrive`` = final approach direction
+        (``bend``: the style's unless given)."""
+        bend = self.style.bend if bend is None else bend
         v = e - a
         length = float(np.hypot(*v))
         n = np.array([-v[1], v[0]]) / max(length, 1e-9)
@@ -284,13 +328,15 @@ class Performer:
         b, rng = self.block_size, self.rng
         beta = _bearing(mover[:2] - static[:2]) + rng.normal(0, math.radians(20))
         d1 = rng.uniform(max(1.55 * b, 0.25 * d0), max(1.6 * b, 0.6 * d0))
+        if self.style.reach != 1.0:  # stops nearer (reach < 1) or further from the other cube
+            d1 = float(np.clip(d1 * self.style.reach, 1.5 * b, 0.65 * d0))
         end = static[:2] + d1 * _unit(beta)
         return self._curve(mover[:2], end), rng.normal(0, math.radians(12)), None
 
     def _plan_away(self, mover, static, d0):
         b, rng = self.block_size, self.rng
         beta = _bearing(mover[:2] - static[:2]) + rng.normal(0, math.radians(25))
-        gain = rng.uniform(max(2.0 * b, 0.6 * d0), 5.0 * b)
+        gain = rng.uniform(max(2.0 * b, 0.6 * d0), 5.0 * b) * self.style.reach
         end = static[:2] + (d0 + gain) * _unit(beta)
         return self._curve(mover[:2], end), rng.normal(0, math.radians(12)), None
 
@@ -301,8 +347,8 @@ class Performer:
         k = round((to_mover - static[2]) / (math.pi / 2)) + (rng.choice([-1, 1]) if rng.random() < 0.25 else 0)
         normal = _unit(static[2] + k * math.pi / 2)
         lateral = np.array([-normal[1], normal[0]])
-        dn = rng.uniform(1.07, 1.3) * b
-        t = rng.uniform(-0.3, 0.3) * b
+        dn = rng.uniform(1.06, 1.18) * b  # the real ones end 1.0-1.08 apart; 9 mm clear leaves room for the wobble
+        t = rng.uniform(-0.25, 0.25) * b
         dist = math.hypot(dn, t)
         if dist > NEXT_TO_RANGE[1] * b * 0.98:
             t *= math.sqrt(max((NEXT_TO_RANGE[1] * b * 0.98) ** 2 - dn**2, 0)) / abs(t)
@@ -316,10 +362,10 @@ class Performer:
         b, rng = self.block_size, self.rng
         u = static[:2] - mover[:2]
         u = u / np.hypot(*u)
-        side = rng.choice([-1.0, 1.0])
+        side = rng.choice([-1.0, 1.0]) if self.style.side == 0.5 else (1.0 if rng.random() < self.style.side else -1.0)
         n = np.array([-u[1], u[0]]) * side
-        h = rng.uniform(1.55, 2.4) * b
-        beyond = rng.uniform(1.6, 3.5) * b
+        h = rng.uniform(1.55, 2.4) * b * max(self.style.reach, 0.75)
+        beyond = rng.uniform(1.6, 3.5) * b * self.style.reach
         via = static[:2] + n * h
         end = static[:2] + u * beyond + n * (h + rng.normal(0, 0.3 * b))
         ctrl = 2 * via - (mover[:2] + end) / 2  # a quadratic Bezier through ``via`` at t = 1/2
@@ -327,12 +373,13 @@ class Performer:
 
     def _plan_around(self, mover, static, d0):
         b, rng = self.block_size, self.rng
-        cw = bool(rng.random() < 0.5)
+        cw = bool(rng.random() < 1.0 - self.style.side)
         sweep = math.radians(rng.uniform(AROUND_MIN_SWEEP_DEG + 10, 390.0)) * (-1 if cw else 1)
         n = 240
         tau = np.linspace(0, 1, n)
         phi = _bearing(mover[:2] - static[:2]) + sweep * tau
-        r_mid, r_end = rng.uniform(1.65, 2.05) * b, rng.uniform(1.65, 2.3) * b
+        r_mid, r_end = (rng.uniform(1.65, 2.05) * b * max(self.style.reach, 0.85),
+                        rng.uniform(1.65, 2.3) * b * max(self.style.reach, 0.85))
         radius = d0 + (r_mid - d0) * np.sin(np.pi * np.minimum(tau * 2, 1) / 2) ** 2
         radius += (r_end - r_mid) * np.clip(tau * 2 - 1, 0, 1) ** 2
         radius += rng.uniform(0, 0.18) * b * np.sin(2 * phi + rng.uniform(0, 2 * math.pi)) * np.sin(np.pi * tau)
@@ -341,15 +388,24 @@ class Performer:
         return path, rng.normal(0, math.radians(25)), cw
 
     # -- timing ---------------------------------------------------------------------------------
-    def motion(self, mover: np.ndarray, path: np.ndarray, turn: float, speed: tuple[float, float] = (0.22, 0.4),
-               flatness: tuple[float, float] = (1.6, 2.4)) -> tuple[np.ndarray, int]:
+    def motion(self, mover: np.ndarray, path: np.ndarray, turn: float, speed: tuple[float, float] | None = None,
+               flatness: tuple[float, float] | None = None, static: np.ndarray | None = None) -> tuple[np.ndarray, int]:
         """Frames (T, 3) of the hand sliding ``mover`` along ``path``, then the release wobble.
 
-        Returns the poses and the number of motion frames before the wobble starts.
+        ``speed`` and ``flatness`` default to the style's; ``static``: the other cube, which an
+        overshoot must not run into. Returns the poses and the number of motion frames before
+        the wobble starts.
         """
-        rng = self.rng
-        s = speed_profile(rng, path_length(path), self.fps, speed, flatness)
+        rng, style = self.rng, self.style
+        speed = style.speed if speed is None else speed
+        flatness = style.flatness if flatness is None else flatness
+        s = speed_profile(rng, path_length(path), self.fps, speed, flatness, style.pauses)
         xy = follow(path, s)
+        if style.overshoot > 0 and rng.random() < style.overshoot:
+            longer, s2 = self._overshoot(xy, s, path, rng.uniform(0.1, 0.25), float(np.mean(speed)))
+            probe = np.column_stack([longer, np.full(len(longer), mover[2] + turn)])
+            if static is None or self._ok_motion(probe, static, gap=0.005):
+                xy, s = longer, s2
         drift = rng.uniform(0.5, 2.5) * math.radians(1) * np.sin(np.pi * s) * np.sin(
             2 * np.pi * rng.uniform(0.5, 1.5) * np.linspace(0, 1, len(s)) + rng.uniform(0, 2 * math.pi))
         yaw = mover[2] + turn * min_jerk(s) + drift
@@ -365,6 +421,19 @@ class Performer:
         wobble[:, 2] += decay * amp_yaw
         wobble[-1] = moving[-1]
         return np.concatenate([moving, wobble]), len(moving)
+
+    def _overshoot(self, xy: np.ndarray, s: np.ndarray, path: np.ndarray, frac: float,
+                   speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """The slide carried ``frac`` of its length past its end along its last direction, then
+        brought back (``s`` extended to match, holding 1 there)."""
+        u = path[-1] - path[-2]
+        u = u / max(float(np.hypot(*u)), 1e-9)
+        extra = frac * path_length(path)
+        n = max(6, int(round(extra / max(speed, 1e-3) * self.fps)))
+        out = min_jerk(np.arange(1, n + 1) / n)
+        back = min_jerk(np.arange(1, n + 1) / n)
+        excursion = np.concatenate([out, 1.0 - back])[:, None] * extra * u
+        return np.concatenate([xy, xy[-1] + excursion]), np.concatenate([s, np.ones(2 * n)])
 
     def can_reset(self, current: np.ndarray, target: np.ndarray) -> bool:
         """Whether one block can go to its new place while the other still stands at its old one."""
@@ -411,7 +480,7 @@ class Performer:
 
 def perform_session(action: str, n: int, rng: np.random.Generator, block_size: float = BLOCK_SIZE,
                     table_side: float = TABLE_SIDE, in_view: InView | None = None, fps: float = FPS,
-                    camera_xy: np.ndarray | None = None) -> ScriptedSession:
+                    camera_xy: np.ndarray | None = None, style: Style = SHARED) -> ScriptedSession:
     """Script one session: ``n`` performances of ``action`` one after another.
 
     Args:
@@ -421,6 +490,7 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
         block_size, table_side, fps: the set-up.
         in_view: optional camera visibility predicate for table points (see :class:`Performer`).
         camera_xy: optional camera position on the table plane (see :class:`Performer`).
+        style: the performer's :class:`Style` (default: the shared performer).
 
     Returns:
         The true poses, hand/lift masks and the annotated performances.
@@ -428,7 +498,7 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
     action = parse_action(action)
     if n < 1:
         raise ValueError(f"n must be at least 1, got {n}")
-    perf = Performer(rng, block_size, table_side, in_view, fps, camera_xy)
+    perf = Performer(rng, block_size, table_side, in_view, fps, camera_xy, style)
     frames: list[np.ndarray] = []
     hand: list[np.ndarray] = []
     lifted: list[np.ndarray] = []
@@ -474,9 +544,11 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
         t0 = sum(len(f) for f in frames)
         lead = int(rng.integers(4, 10))  # the hand reaches the cube a few frames before it moves
         if action == "around":  # a sweep at a steadier speed, as in the real sessions
-            move, n_motion = perf.motion(layout[moving], path, turn, (0.38, 0.55), (0.6, 1.2))
+            rate = float(np.mean(style.speed) / np.mean(SHARED.speed))  # 1 for the shared performer
+            move, n_motion = perf.motion(layout[moving], path, turn, (0.38 * rate, 0.55 * rate), (0.6, 1.2),
+                                         static=layout[1 - moving])
         else:
-            move, n_motion = perf.motion(layout[moving], path, turn)
+            move, n_motion = perf.motion(layout[moving], path, turn, static=layout[1 - moving])
         seg = np.repeat(layout[None], len(move), axis=0)
         seg[:, moving] = move
         frames.append(seg)
@@ -484,6 +556,8 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
         h[:, moving] = True
         hand.append(h)
         lifted.append(np.zeros((len(move), 2), bool))
+        if style.hide != 1.0:  # the hand arrives earlier (and, below, lets go later)
+            lead = int(round(lead * style.hide))
         if lead and len(hand) >= 2:
             hand[-2][-min(lead, len(hand[-2])):, moving] = True
         onset, stop = t0, t0 + n_motion - 1
@@ -492,8 +566,11 @@ def perform_session(action: str, n: int, rng: np.random.Generator, block_size: f
         end = release_end + int(rng.integers(-4, 5))
         layout = seg[-1].copy()
         idle(int(rng.integers(20, 40)))
+        if style.hide > 1.0:
+            hand[-1][: int(round((style.hide - 1.0) * 12)), moving] = True
         performances.append(Performance(action, moving, start, end, onset, stop, release_end, cw))
     return ScriptedSession(np.concatenate(frames), np.concatenate(hand), np.concatenate(lifted), performances)
 
 
-__all__ = ["Performance", "Performer", "ScriptedSession", "perform_session", "bezier", "min_jerk", "speed_profile"]
+__all__ = ["STYLES", "SHARED", "Performance", "Performer", "ScriptedSession", "Style", "perform_session", "bezier",
+           "min_jerk", "speed_profile"]

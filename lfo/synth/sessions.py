@@ -27,7 +27,7 @@ from lfo.core.actions import ACTIONS, parse_action, sentence_for
 from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_SIDE
 from lfo.synth.ecat_writer import AnnotationRecord, BlockRecord, SessionRecord, write_session
 from lfo.synth.kinect import KinectCamera, Observation, load_markers
-from lfo.synth.performer import ScriptedSession, perform_session
+from lfo.synth.performer import SHARED, STYLES, ScriptedSession, Style, perform_session
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
 
@@ -133,7 +133,8 @@ def runs_to_mask(runs: Iterable[Iterable[int]], length: int) -> np.ndarray:
 
 
 def simulate_session(action: str, n: int, rng: np.random.Generator, key: str | None = None,
-                     names: tuple[str, str] = NAMES, markers: dict | None = None) -> SyntheticSession:
+                     names: tuple[str, str] = NAMES, markers: dict | None = None,
+                     style: Style = SHARED) -> SyntheticSession:
     """Script, film and annotate one session of ``n`` performances of ``action``.
 
     Args:
@@ -143,6 +144,7 @@ def simulate_session(action: str, n: int, rng: np.random.Generator, key: str | N
         key: ``<Action folder>/<Session>`` (default ``<folder>/Session1``).
         names: the two blocks (their glyphs come from ``markers``).
         markers: glyph prototypes per block (default: the two real cubes').
+        style: the performer's style (:class:`lfo.synth.performer.Style`).
 
     Returns:
         The simulated session (nothing written yet).
@@ -150,7 +152,7 @@ def simulate_session(action: str, n: int, rng: np.random.Generator, key: str | N
     action = parse_action(action)
     markers = markers or load_markers()
     camera = KinectCamera.random(rng)
-    script = perform_session(action, n, rng, in_view=camera.block_in_view, camera_xy=camera.ground_xy)
+    script = perform_session(action, n, rng, in_view=camera.block_in_view, camera_xy=camera.ground_xy, style=style)
     poses = script.poses
     observations = [
         camera.observe(name, poses[:, i], poses[:, 1 - i], rng, markers, hand=script.hand[:, i],
@@ -209,8 +211,18 @@ def _renderer() -> Callable:
     return render_session
 
 
+def style_named(name: str) -> Style:
+    """The performer called ``name``: ``shared`` or one of :data:`lfo.synth.performer.STYLES`."""
+    if name == "shared":
+        return SHARED
+    if name not in STYLES:
+        raise InputError(f"style={name!r}: expected shared or one of {', '.join(sorted(STYLES))}")
+    return STYLES[name]
+
+
 def generate_dataset(out_dir: str | Path, n_per_action: int = 20, seed: int = 0, mode: str = "geometric",
-                     actions: Iterable[str] = ACTIONS, progress: Callable | None = None) -> list[Path]:
+                     actions: Iterable[str] = ACTIONS, progress: Callable | None = None,
+                     style: str = "shared") -> list[Path]:
     """Generate synthetic sessions for each action into ``out_dir``.
 
     Args:
@@ -221,6 +233,8 @@ def generate_dataset(out_dir: str | Path, n_per_action: int = 20, seed: int = 0,
             called as ``render_session(session, folder, rng)`` and returning the ``files.param``).
         actions: which actions (default all five).
         progress: optional wrapper around the session iterator (e.g. ``tqdm``).
+        style: the performer: ``shared`` (the shared performer of the real captures) or one of
+            :data:`lfo.synth.performer.STYLES`; a style other than ``shared`` also seeds apart.
 
     Returns:
         The ``files.param`` paths written, in action then session order.
@@ -232,6 +246,7 @@ def generate_dataset(out_dir: str | Path, n_per_action: int = 20, seed: int = 0,
         raise InputError(f"mode={mode!r}: expected one of {', '.join(MODES)}")
     if int(n_per_action) < 1:
         raise InputError(f"n={n_per_action}: expected at least one performance per action")
+    performer = style_named(style)
     render = _renderer() if mode == "rendered" else None
     actions = [parse_action(a) for a in actions]
     out_dir = Path(out_dir)
@@ -240,9 +255,10 @@ def generate_dataset(out_dir: str | Path, n_per_action: int = 20, seed: int = 0,
     jobs = [(a, k, n) for a in actions for k, n in enumerate(session_counts(n_per_action), start=1)]
     written = []
     for action, k, n in (progress(jobs) if progress else jobs):
-        rng = np.random.default_rng([int(seed), ACTIONS.index(action), k])
+        entropy = [int(seed), ACTIONS.index(action), k] + ([] if style == "shared" else [sorted(STYLES).index(style) + 1])
+        rng = np.random.default_rng(entropy)
         key = f"{ACTION_FOLDERS[action]}/Session{k}"
-        session = simulate_session(action, n, rng, key=key, markers=markers)
+        session = simulate_session(action, n, rng, key=key, markers=markers, style=performer)
         folder = out_dir / key
         if render is not None:
             path = Path(render(session, folder, rng))
@@ -253,7 +269,7 @@ def generate_dataset(out_dir: str | Path, n_per_action: int = 20, seed: int = 0,
         written.append(path)
     atomic.write_json(out_dir / "dataset.json", {
         "format": DATASET_FORMAT, "seed": int(seed), "n_per_action": int(n_per_action), "mode": mode,
-        "actions": actions, "sessions": [p.parent.relative_to(out_dir).as_posix() for p in written],
+        "actions": actions, **({} if style == "shared" else {"style": style, "performer": performer.to_json()}), "sessions": [p.parent.relative_to(out_dir).as_posix() for p in written],
     })
     return written
 

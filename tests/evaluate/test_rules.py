@@ -25,7 +25,7 @@ def arc(deg, r=2 * BS, n=24):
 CASES = {
     "closer": ([(-2 * BS, 0.0)], [(-3.5 * BS, 0.0)], [(-6 * BS, 0.0)]),
     "away": ([(-6 * BS, 0.0)], [(-4.7 * BS, 0.0)], [(-3 * BS, 0.0)]),
-    "next_to": ([(-1.3 * BS, 0.0)], [(-1.9 * BS, 0.0)], [(-4 * BS, 2 * BS)]),
+    "next_to": ([(-1.2 * BS, 0.0)], [(-1.9 * BS, 0.0)], [(-4 * BS, 2 * BS)]),
     "past": ([(-4 * BS, 1.5 * BS), (3 * BS, 1.5 * BS)], [(-4 * BS, 1.5 * BS), (0.5 * BS, 1.5 * BS)],
              [(-4 * BS, 1.5 * BS), (-1 * BS, 1.5 * BS)]),
     "around": ([(-2 * BS, 0.0), *arc(320)], [(-2 * BS, 0.0), *arc(200)], [(-2 * BS, 0.0), *arc(90)]),
@@ -38,6 +38,33 @@ def test_rules_grade_clear_partial_and_wrong(action):
     assert evaluate(demo(*full), action) == 1.0
     assert evaluate(demo(*part), action) == 0.5
     assert evaluate(demo(*wrong), action) == 0.0
+
+
+def _ends(x, y, yaw_deg):
+    """A demonstration that slides A from 4 block sizes off straight to (x, y) with yaw ``yaw_deg``."""
+    sim = Sim2D(speed=0.3)
+    return sim.demonstration(np.array([(-4 * BS, 0.0, 0.0), STATIC]), 0, [Step(0, (x, y, math.radians(yaw_deg)))])
+
+
+@pytest.mark.parametrize("x, y, yaw, grade", [
+    (-1.25 * BS, 0.0, 19.0, 1.0),       # beside it, 19 degrees askew: aligned
+    (-1.25 * BS, 0.0, 20.0, 1.0),       # exactly at the bound
+    (-1.25 * BS, 0.0, 21.0, 0.5),       # 21 degrees askew: it came up to the cube, but not square with it
+    (-1.25 * BS, 0.0, 45.0, 0.5),       # touching with a corner, diagonal: not side by side
+    (-1.25 * BS, 0.0, 89.0, 1.0),       # a quarter turn less a degree: aligned
+    (-1.25 * BS, 0.0, 91.0, 1.0),
+    (-1.3 * BS, 0.0, 0.0, 1.0),         # centres 1.3 apart: the largest adjacent distance
+    (-1.31 * BS, 0.0, 0.0, 0.5),        # just beyond
+    (-1.0 * BS, 1.0 * BS, 0.0, 0.5),    # corner to corner, centres 1.41 apart
+])
+def test_next_to_is_adjacent_and_aligned(x, y, yaw, grade):
+    assert evaluate(_ends(x, y, yaw), "next_to") == grade
+
+
+def test_next_to_progress_is_low_when_the_ending_is_askew():
+    m = RuleProgress("next_to")
+    aligned, askew = m.final_progress([_ends(-1.15 * BS, 0.0, 0.0), _ends(-1.3 * BS, 0.0, 45.0)])
+    assert aligned >= 0.95 and askew <= 0.6
 
 
 def test_next_to_requires_not_adjacent_before():
