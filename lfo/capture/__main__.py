@@ -3,7 +3,8 @@
 Captured ECAT sessions -> demonstrations on the table plane, written as one ``lfo.trajectory/1``
 list (the 15-class recordings, ``path=../shared/data/ecat_learning``, as closer / away / past
 demonstrations on their support plane, one row per recording file); prints a summary table (sessions, demonstrations per action, frames, faces dropped,
-frames filled, frames held at a take's end, salience disagreements). Bad input: one line on stderr, exit 2, no output file.
+frames filled, gaps rerouted, filled frames moved clear of the other cube, takes mostly filled
+(mover seen in under 30 % of the span), frames held at a take's end, salience disagreements). Bad input: one line on stderr, exit 2, no output file.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from lfo.utils.errors import InputError
 def summary(result: CaptureResult) -> str:
     """The printed table: one row per session, then the totals."""
     head = ["session", "demos", *ACTIONS, "frames", "faces dropped", "faces rejected", "frames filled",
-            "flicker", "gaps rerouted", "frames held", "salience disagree", "skipped"]
+            "flicker", "gaps rerouted", "frames cleared", "mostly filled", "frames held", "salience disagree", "skipped"]
     rows = []
     per = {r.session: Counter() for r in result.reports}
     for d in result.demos:  # a recording's report is its file's (``pushto``), its session ``pushto/pushto1``
@@ -32,7 +33,7 @@ def summary(result: CaptureResult) -> str:
         per[key if key in per else key.split("/")[0]][d.action] += 1
     for r in result.reports:
         rows.append([r.session, r.demonstrations, *(per[r.session][a] for a in ACTIONS), r.frames, r.faces_dropped,
-                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.frames_held, r.salience_disagreements, r.skipped])
+                     r.faces_rejected, r.frames_filled, r.flicker_rejected, r.gaps_rerouted, r.frames_cleared, r.mostly_filled, r.frames_held, r.salience_disagreements, r.skipped])
     total = Counter(d.action for d in result.demos)
     unit = "recording files" if result.demos and "recording" in (result.demos[0].source or {}) else "sessions"
     rows.append([f"total ({len(result.reports)} {unit})", len(result.demos), *(total[a] for a in ACTIONS),
@@ -64,7 +65,7 @@ def main(cfg: DictConfig) -> int:
                 pbar.update()
 
         result = load_captures(path, margin=margin, markers=cfg.markers, smooth=smooth, max_speed=max_speed,
-                               progress=progress, reroute=bool(cfg.get("reroute", True)),
+                               progress=progress, reroute=bool(cfg.get("reroute", True)), clear=bool(cfg.get("clear", True)),
                                hold_next_take=bool(cfg.get("hold_next_take", True)))
     for r in result.reports:
         for note in r.notes:

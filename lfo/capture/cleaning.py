@@ -13,6 +13,10 @@
   (:mod:`lfo.capture.occlusion`).
 - **Smooth** (``smooth`` = window in frames, 0 = off): a centred moving average, yaw averaged
   on the circle, edges handled by shrinking the window.
+- **Clear of the other block** (:func:`clean_blocks`): last, an unseen frame whose footprint
+  would overlap another block's is moved out to where they touch
+  (:func:`lfo.capture.occlusion.clear_of`): a filled path never runs through the other cube.
+  Which frames were seen is kept (:attr:`CleanResult.seen`).
 """
 
 from __future__ import annotations
@@ -22,9 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.capture.occlusion import reroute_gaps
+from lfo.capture.occlusion import clear_of, reroute_gaps
 from lfo.core.angles import wrap_quarter
-from lfo.core.constants import FPS
+from lfo.core.constants import BLOCK_SIZE, FPS
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,8 @@ class CleaningParams:
     max_gap: int = 30  #: longest gap (frames) filled by a straight ramp; longer: rest, then slide
     gap_speed: float = 0.5  #: m/s of that slide: the performers' median sliding speed (real sessions)
     reroute: bool = True  #: refill gaps that went round the other block (:mod:`lfo.capture.occlusion`)
+    clear: bool = True  #: move unseen frames out of the other blocks' footprints (:func:`lfo.capture.occlusion.clear_of`)
+    block_size: float = BLOCK_SIZE  #: the cubes' side (m), for that footprint test
     fps: float = FPS
 
 
@@ -48,6 +54,8 @@ class CleanResult:
     filled: int  # frames that had no pose and were interpolated or held
     flicker: int  # frames rejected as flicker (then filled)
     rerouted: int = 0  # gaps refilled round the other block
+    seen: np.ndarray | None = None  # (L,) bool: a pose was observed (and kept) in this frame; the rest are filled
+    cleared: int = 0  # filled frames moved out of another block's footprint
 
 
 def reject_flicker(poses: np.ndarray, params: CleaningParams = CleaningParams()) -> tuple[np.ndarray, int]:
@@ -156,5 +164,11 @@ def clean_blocks(raw: dict[str, np.ndarray], params: CleaningParams = CleaningPa
                     rerouted += n
         if np.isfinite(filled[:, 0]).all():
             filled = smooth_poses(filled, params.smooth)
-        out[name] = CleanResult(filled, n_filled, flicker, rerouted)
+        out[name] = CleanResult(filled, n_filled, flicker, rerouted, seen)
+    if params.clear:  # after smoothing, so the final path is the one kept clear
+        for name, res in out.items():
+            for other, other_res in out.items():
+                if other != name:
+                    res.poses, n = clear_of(res.poses, res.seen, other_res.poses, params.block_size)
+                    res.cleared += n
     return out

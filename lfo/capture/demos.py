@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -31,55 +30,16 @@ from lfo.capture import margins
 from lfo.capture.cleaning import CleaningParams, clean_blocks
 from lfo.capture.ecat import EcatSession, find_sessions, read_session
 from lfo.capture.projection import ProjectionParams, load_markers, project_block
+from lfo.capture.results import CaptureResult, SessionCapture, SessionReport  # noqa: F401  (their home before)
 from lfo.capture.table_frame import TableFrame, fit_table_frame
 from lfo.core.actions import parse_sentence, sentence_for
 from lfo.core.angles import wrap_quarter
 from lfo.core.constants import BLOCK_SIZE, FPS
 from lfo.core.demonstration import Demonstration
+from lfo.core.frame_runs import mostly_filled, runs
 from lfo.utils.errors import InputError
 
 MARKERS_FILE = "markers.json"
-
-
-@dataclass
-class SessionReport:
-    """What happened to one session (one row of the summary table)."""
-
-    session: str
-    demonstrations: int = 0
-    frames: int = 0
-    faces_dropped: int = 0  # non-finite / malformed corners (reader)
-    faces_rejected: int = 0  # read but failed verification or were outliers (projection)
-    frames_filled: int = 0
-    flicker_rejected: int = 0
-    gaps_rerouted: int = 0  # gaps refilled round the other block (lfo.capture.occlusion)
-    frames_held: int = 0  # margin frames after a span showing the next take, held at the take's end (lfo.capture.margins)
-    salience_disagreements: int = 0
-    skipped: int = 0  # annotations skipped (warnings)
-    notes: list[str] = field(default_factory=list)
-
-
-@dataclass
-class SessionCapture:
-    """One session's cleaned poses and frame (for plots and the 3-D scene)."""
-
-    session: str
-    names: list[str]
-    poses: np.ndarray  # (L, 2, 3)
-    frame: TableFrame
-
-
-@dataclass
-class CaptureResult:
-    """Output of :func:`load_captures`."""
-
-    demos: list[Demonstration]
-    reports: list[SessionReport]
-    sessions: list[SessionCapture] = field(default_factory=list)
-
-    @property
-    def warnings(self) -> int:
-        return sum(r.skipped for r in self.reports)
 
 
 def session_key(path: Path) -> str:
@@ -157,20 +117,23 @@ def process_session(path: Path, margin: int = 15, prototypes: dict[str, list[np.
         return [], report, None
     cleaned = {}
     for name, res in clean_blocks({n: raw[n] for n in names}, cleaning).items():
-        cleaned[name] = res.poses
+        cleaned[name] = res
         report.frames_filled += res.filled
         report.flicker_rejected += res.flicker
         report.gaps_rerouted += res.rerouted
-    poses = np.stack([cleaned[n] for n in names], axis=1)  # (L, B, 3)
+        report.frames_cleared += res.cleared
+    poses = np.stack([cleaned[n].poses for n in names], axis=1)  # (L, B, 3)
+    seen = np.stack([cleaned[n].seen for n in names], axis=1)  # (L, B)
     placed = _place_table(frame, poses, session)
     poses = poses.copy()
     poses[:, :, :2] -= frame.to_table(placed.origin)[:2]  # same axes, origin moved onto the table centre
     frame = placed
     demos = []
     for ann in session.annotations:
-        demo = _cut(ann, session, names, poses, frame, margin, report, key, hold_next_take)
+        demo = _cut(ann, session, names, poses, seen, frame, margin, report, key, hold_next_take)
         if demo is not None:
             demos.append(demo)
+            report.mostly_filled += mostly_filled(demo)
     report.demonstrations = len(demos)
     report.frames = int(sum(len(d.frames) for d in demos))
     return demos, report, SessionCapture(key, names, poses, frame)
@@ -185,7 +148,7 @@ def _place_table(frame: TableFrame, poses: np.ndarray, session: EcatSession) -> 
     return frame.placed(pts, poly)
 
 
-def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: TableFrame, margin: int,
+def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, seen: np.ndarray, frame: TableFrame, margin: int,
          report: SessionReport, key: str, hold_next_take: bool = True) -> Demonstration | None:
     where = f"annotation {ann.id} ({ann.text!r})"
     try:
@@ -205,6 +168,7 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
     moving = pair.index(subj)
     a, b = max(0, start - margin), min(length - 1, end + margin)
     frames = poses[a:b + 1][:, pair].copy()
+    filled = ~seen[a:b + 1][:, pair]
     frames[:, :, 2] = wrap_quarter(frames[:, :, 2])
     held = None
     if hold_next_take:
@@ -221,7 +185,8 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
         start=frames[0].copy(), action=action, sentence=sentence_for(action, sel[moving], sel[1 - moving]),
         block_size=BLOCK_SIZE, table=tuple(float(v) for v in frame.extent), moving=moving, frames=frames,
         fps=FPS, source={"session": key, "annotation": ann.id, "span": [int(ann.start), int(ann.end)],
-                         "frame0": int(a), "text": ann.text, **({} if held is None else {"held_from": int(a + held)})},
+                         "frame0": int(a), "text": ann.text, **({} if held is None else {"held_from": int(a + held)}),
+                         "filled": {names[i]: runs(filled[:, k]) for k, i in enumerate(pair)}},
         names=sel,
     )
 
@@ -229,7 +194,7 @@ def _cut(ann, session: EcatSession, names: list[str], poses: np.ndarray, frame: 
 def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.PathLike | None = None,
                   smooth: int = CleaningParams.smooth, max_speed: float = CleaningParams.max_speed,
                   progress: Callable | None = None, reroute: bool = CleaningParams.reroute, hold_next_take: bool = True,
-                  **opts) -> CaptureResult:
+                  clear: bool = CleaningParams.clear, **opts) -> CaptureResult:
     """Every session under ``path`` -> demonstrations in the table frame.
 
     Args:
@@ -244,6 +209,7 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
         progress: optional wrapper for the session iterator (e.g. ``tqdm``).
         reroute: refill gaps during which a block went round the other one hidden behind it
             (:mod:`lfo.capture.occlusion`).
+        clear: move unseen frames out of the other cube's footprint (:func:`lfo.capture.occlusion.clear_of`).
         hold_next_take: in the margin after a span, hold the scene at the take's end once the
             mover has come to rest and then left (the next take's start; :mod:`lfo.capture.margins`).
         **opts: ``ProjectionParams`` fields (``max_code_errors``, ``outlier_distance``, ...).
@@ -268,7 +234,7 @@ def load_captures(path: str | os.PathLike, margin: int = 15, markers: str | os.P
         projection = ProjectionParams(**opts)
     except TypeError as exc:
         raise InputError(f"unknown capture option: {exc}") from None
-    cleaning = CleaningParams(max_speed=float(max_speed), smooth=int(smooth), reroute=bool(reroute))
+    cleaning = CleaningParams(max_speed=float(max_speed), smooth=int(smooth), reroute=bool(reroute), clear=bool(clear))
     result = CaptureResult([], [])
     for p in (progress(sessions) if progress else sessions):
         demos, report, cap = process_session(p, margin, prototypes, projection, cleaning, bool(hold_next_take))

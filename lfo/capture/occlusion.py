@@ -28,6 +28,8 @@ import numpy as np
 
 from lfo.core.angles import wrap_pi
 from lfo.core.constants import FPS
+from lfo.core.footprints import separation
+from lfo.core.frame_runs import runs
 
 #: Frames on each side of a gap (of the filled track) that measure how the block was turning.
 #: Filled frames count: the real "around" mover is seen in short runs (median 5 frames, a
@@ -85,3 +87,55 @@ def reroute_gaps(poses: np.ndarray, seen: np.ndarray, other: np.ndarray, fps: fl
         out[t0 : t1 + 1, :2] = arc
         rerouted += 1
     return out, rerouted
+
+
+def clearance_radius(bearing: np.ndarray, yaw: np.ndarray, other_yaw: np.ndarray, size: float) -> np.ndarray:
+    """Least centre distance, along ``bearing`` (rad, from the other square's centre), at which a
+    square of yaw ``yaw`` clears the other square (yaw ``other_yaw``): their footprints touch there.
+
+    Closed form of :func:`lfo.core.footprints.separation` along a ray: the centre offset along each
+    edge normal grows linearly with the distance, the half-extents do not.
+    """
+    ux, uy = np.cos(bearing), np.sin(bearing)
+    k = np.zeros_like(ux)
+    for t in (yaw, other_yaw):
+        c, s = np.cos(t), np.sin(t)
+        k = np.maximum(k, np.maximum(np.abs(ux * c + uy * s), np.abs(uy * c - ux * s)))
+    rel = yaw - other_yaw
+    return 0.5 * size * (1 + np.abs(np.cos(rel)) + np.abs(np.sin(rel))) / np.maximum(k, 1e-9)
+
+
+def clear_of(poses: np.ndarray, seen: np.ndarray, other: np.ndarray, size: float,
+             margin: float = 1e-4) -> tuple[np.ndarray, int]:
+    """Filled frames of ``poses`` (L, 3) whose footprint would overlap ``other``'s (L, 3), moved out.
+
+    Why: a straight fill between two sightings on either side of the other cube runs through
+    it, which no hand can slide. Each run of such unseen frames is put on the other cube's
+    outline instead: the bearing (from the other cube) turns at a constant rate from the run's
+    first frame to its last, the short way (the side the straight fill passed on), each frame at
+    the distance where the footprints just touch (plus ``margin`` metres). Seen frames
+    (``seen``, (L,)) are never moved. Returns (poses, frames moved).
+    """
+    out = np.array(poses, dtype=float, copy=True)
+    seen = np.asarray(seen, bool)
+    if not np.isfinite(other[:, 0]).all() or not np.isfinite(out[:, 0]).all():
+        return out, 0
+    inside = ~seen & (separation(out, other, size) < 0)
+    moved = 0
+    for a, b in runs(inside):
+        idx = np.arange(a, b + 1)
+        rel = out[idx, :2] - other[idx, :2]
+        bearing = np.arctan2(rel[:, 1], rel[:, 0])
+        if len(idx) > 1:
+            tau = np.linspace(0.0, 1.0, len(idx))
+            bearing = bearing[0] + float(wrap_pi(np.array(bearing[-1] - bearing[0]))) * tau
+        elif np.hypot(*rel[0]) < 1e-9:  # on the other's centre: leave towards the last sighting
+            ref = np.flatnonzero(seen[:a])
+            d = out[ref[-1], :2] - other[a, :2] if len(ref) else np.array([1.0, 0.0])
+            bearing = np.array([math.atan2(d[1], d[0])])
+        radius = clearance_radius(bearing, out[idx, 2], other[idx, 2], size) + margin
+        out[idx, 0] = other[idx, 0] + radius * np.cos(bearing)
+        out[idx, 1] = other[idx, 1] + radius * np.sin(bearing)
+        moved += len(idx)
+    return out, moved
+

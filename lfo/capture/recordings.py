@@ -14,6 +14,13 @@ it is the one that moves), so the block that moves most over the span is the mov
 other the static block; the labels are kept in ``source`` beside it. The manner (push, pull,
 roll, self-roll, self-slide) is kept too, and which frames of each block were seen or filled.
 
+A recording stops where the performance does (its labelled windows end within 3 frames of the
+file's last frame), so a take would end with the cube still sliding, where a captured take has
+its margin of frames after the span (``margin``, 15, as :func:`lfo.capture.demos.load_captures`).
+The scene at the recording's last frame is held for the frames of that margin the file lacks:
+they are counted as filled frames of both blocks and ``source["held_from"]`` says where the hold
+starts, as for a capture's next take (:mod:`lfo.capture.margins`).
+
 A session that cannot be used (no window with a path relation, a block never seen, neither
 block moving over the span) is skipped with a counted warning in its report.
 """
@@ -28,10 +35,15 @@ import numpy as np
 
 from lfo.capture.ecat_learning import LearningSession, read_sessions
 from lfo.capture.event_scene import scene_tracks
+from lfo.capture.results import CaptureResult, SessionReport
 from lfo.core.actions import sentence_for
 from lfo.core.angles import wrap_quarter
 from lfo.core.constants import BLOCK_SIZE, FPS
 from lfo.core.demonstration import Demonstration
+from lfo.core.frame_runs import mostly_filled, runs
+
+#: Frames after the span a take keeps (the captures' default ``margin``).
+MARGIN = 15
 
 #: The path relation of a label -> the action it performs.
 PREPOSITIONS: dict[str, str] = {"To": "closer", "From": "away", "Past": "past"}
@@ -49,15 +61,10 @@ def manner_of(session: LearningSession) -> str:
     return next((m for m in MANNERS if stem.startswith(m)), "?")
 
 
-def runs(mask: np.ndarray) -> list[list[int]]:
-    """Inclusive ``[start, end]`` frame runs where ``mask`` is True."""
-    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
-    edges = np.flatnonzero(np.diff(m.astype(np.int8)))
-    return [[int(a), int(b) - 1] for a, b in zip(edges[::2], edges[1::2])]
-
-
-def recording_demo(session: LearningSession, block_size: float = BLOCK_SIZE) -> tuple[Demonstration | None, str]:
-    """One session as a demonstration, or (None, why it cannot be used)."""
+def recording_demo(session: LearningSession, block_size: float = BLOCK_SIZE,
+                   margin: int = MARGIN) -> tuple[Demonstration | None, str]:
+    """One session as a demonstration, or (None, why it cannot be used); the last scene held for
+    the part of ``margin`` frames after the span that the recording lacks."""
     path = [e for e in session.events if e.slots[4] in PREPOSITIONS]
     if not path:
         return None, "no window labelled with a path relation (To, From, Past)"
@@ -79,12 +86,18 @@ def recording_demo(session: LearningSession, block_size: float = BLOCK_SIZE) -> 
     moving = int(np.argmax(motion))
     frames = tracks.blocks.copy()
     frames[:, :, 2] = wrap_quarter(frames[:, :, 2])
+    seen = tracks.seen.copy()
+    hold = max(0, s1 + int(margin) + 1 - length)
+    if hold:
+        frames = np.concatenate([frames, np.repeat(frames[-1:], hold, axis=0)])
+        seen = np.concatenate([seen, np.zeros((hold, 2), bool)])
     label = Counter(e.label for e in path).most_common(1)[0][0]
     source = {
         "session": session.key, "annotation": prep.lower(), "span": [int(s0), int(s1)], "frame0": 0,
         "recording": session.file.name, "manner": manner_of(session), "verb": path[0].slots[3], "slots": label,
         "motion_m": [round(float(v), 4) for v in motion],
-        "filled": {NAMES[b]: runs(~tracks.seen[:, b]) for b in range(2)},
+        "filled": {NAMES[b]: runs(~seen[:, b]) for b in range(2)},
+        **({"held_from": int(length)} if hold else {}),
     }
     demo = Demonstration(
         start=frames[0].copy(), action=action, sentence=sentence_for(action, NAMES[moving], NAMES[1 - moving]),
@@ -106,8 +119,6 @@ def load_recordings(path: str | os.PathLike, progress=None):
     Returns a :class:`lfo.capture.demos.CaptureResult`; a report's ``skipped`` counts the file's
     sessions that could not be used, each with its reason in ``notes``.
     """
-    from lfo.capture.demos import CaptureResult, SessionReport
-
     sessions = read_sessions(path)
     result = CaptureResult([], [])
     reports: dict[str, SessionReport] = {}
@@ -123,5 +134,6 @@ def load_recordings(path: str | os.PathLike, progress=None):
         report.demonstrations += 1
         report.frames += len(demo.frames)
         report.frames_filled += int(sum(e - a + 1 for r in demo.source["filled"].values() for a, e in r))
+        report.mostly_filled += mostly_filled(demo)
     result.reports = list(reports.values())
     return result

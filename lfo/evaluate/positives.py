@@ -1,8 +1,12 @@
-"""Which training captures count as an action's positives: those its own rule grades high enough.
+"""Which training captures count as an action's positives (its own rule grades them high enough)
+and as its negatives (its rule does not grade them done).
 
-Why: 5 of the 19 captured "around" demonstrations sweep less than 130 degrees round the other
-block; as positives they taught the model that a short arc is a complete "around", and the
-agents stopped there. Held-out demonstrations are never filtered.
+Why positives: 5 of the 19 captured "around" demonstrations sweep less than 130 degrees round the
+other block; as positives they taught the model that a short arc is a complete "around", and the
+agents stopped there. Why negatives: 95 % of the "next to" takes also end closer to the other cube
+(its rule grades them 1); as negatives of "closer" they taught that ending in contact is not
+"closer", and the 15-class recordings' pushes *to* a cube, which end touching it, scored low.
+Held-out demonstrations are never filtered.
 """
 
 from __future__ import annotations
@@ -38,6 +42,25 @@ def clean_positives(demos: list[Demonstration], action: str, min_grades: dict | 
     keep, dropped = [], []
     for d in demos:
         if d.action == action and evaluate(d, action) < float(floor):
+            dropped.append(demo_id(d))
+        else:
+            keep.append(d)
+    return keep, dropped
+
+
+def clean_negatives(demos: list[Demonstration], action: str, actions) -> tuple[list, list[str]]:
+    """For an ``action`` among ``actions`` (the ``clean_negatives`` setting): ``demos`` without the
+    other actions' demonstrations that its own rule grades 1 (they perform it too, so they are not
+    its negatives), and the ids of those left out; otherwise ``demos`` as they are."""
+    try:
+        chosen = {parse_action(a) for a in (actions or [])}
+    except (TypeError, ValueError):
+        raise InputError(f"clean_negatives: expected a list of actions, got {actions!r}") from None
+    if action not in chosen:
+        return list(demos), []
+    keep, dropped = [], []
+    for d in demos:
+        if d.action != action and evaluate(d, action) >= 1.0:
             dropped.append(demo_id(d))
         else:
             keep.append(d)

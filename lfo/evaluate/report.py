@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo.core.clips import Clip, clip_id, write_manifest
+from lfo.evaluate import generalisation as gen
 from lfo.evaluate import plots
 from lfo.evaluate.metrics import spearman, summary
 from lfo.evaluate.rules import evaluate
@@ -138,9 +139,25 @@ def report_markdown(report: dict) -> str:
             lines.append(f"| {e['name']} | {e['train_seconds']:.0f} | {e['curve'][-1]['episodes']} | "
                          f"{np.mean(r[:k]):.3f} | {np.mean(r[-k:]):.3f} |")
         lines.append("")
+    if report.get("generalisation"):
+        lines += ["## The progress model beyond its performer", "",
+                  "The models stage's protocol (`metrics.json`, `generalisation.md`): held-out takes of the "
+                  "performer trained on, of another session, of other people (the 15-class recordings) and of "
+                  "scripted performers far from it.", "", gen.table(report["generalisation"])]
     lines += [f"![{p}]({p})" for p in report.get("plots", [])]
     lines += ["", f"Clips: `{report['clips']}` (lfo.clips/1).", ""]
     return "\n".join(lines)
+
+
+def model_generalisation(out: Path) -> dict | None:
+    """The generalisation rows of the models stage that trained this folder's progress model
+    (``metrics.json`` beside it), or None."""
+    path = Path(out) / "metrics.json"
+    try:
+        rows = json.loads(path.read_text()).get("generalisation") if path.is_file() else None
+    except (OSError, ValueError):
+        return None
+    return rows if isinstance(rows, dict) else None
 
 
 def summary_table(reports: list[dict]) -> str:

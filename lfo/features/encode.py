@@ -35,6 +35,12 @@ orient=<l>              k      relative yaw mod 90 degrees: aligned (<= 20) / ob
 rcc=dc/ec/po            3      footprints disconnected / touching (within ``touch``) / overlapping
 ======================  =====  ==============================================================
 
+``feature_set="qual_inv"`` is ``qual_rel`` without ``cardir``: the compass direction of A from B
+is fixed to the table, so the same action performed elsewhere on the table or facing another way
+reads differently. Its ``d.cardir`` counts the sectors of B's own faces (A's offset turned by
+B's yaw), so a take turned or shifted on the table reads exactly the same; in a mirror QTC's side
+(``qtc.q4``) and ``d.cardir``'s sense turn over (the rigid copies in training teach that).
+
 Changes of mos and QTC are not included: they are accelerations, need two frames of history,
 and would break the one-frame ``prev`` continuation; the sequence model sees consecutive
 frames anyway.
@@ -60,10 +66,16 @@ from lfo.features.qsr import (
 from lfo.utils.errors import InputError
 
 #: Selectable feature sets (``features=`` in the train config).
-FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both", "qual_rel")
+FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both", "qual_rel", "qual_inv")
 #: The sets with qualitative columns, and those that also have the end-state relations.
-_QUALITATIVE = ("qual", "both", "qual_rel")
-_RELATIONAL = ("qual_rel",)
+_QUALITATIVE = ("qual", "both", "qual_rel", "qual_inv")
+_RELATIONAL = ("qual_rel", "qual_inv")
+#: The sets without the table-fixed compass direction of A from B (``cardir``): only relations
+#: between the two cubes, so a take turned on the table reads nearly the same (the change of
+#: direction, ``d.cardir``, still steps where a sector boundary is crossed).
+_TURN_FREE = ("qual_inv",)
+#: The sets without continuous columns, that :func:`extract_distinct` serves.
+DISTINCT_SETS: tuple[str, ...] = ("qual", "qual_rel", "qual_inv")
 
 #: Frames per chunk: keeps every temporary in cache (about 4x faster than whole batches).
 _CHUNK_FRAMES = 4096
@@ -73,11 +85,11 @@ _D_CARDIR = ("ccw", "same", "cw", "other")
 _D_ARGD = ("closer", "same", "farther")
 
 
-def qualitative_names(params: QSRParams | None = None, relations: bool = False) -> list[str]:
+def qualitative_names(params: QSRParams | None = None, relations: bool = False, compass: bool = True) -> list[str]:
     """Names of the qualitative columns for ``params`` (argd labels vary with it); ``relations``:
-    with the end-state relations (orient, rcc) after them."""
+    with the end-state relations (orient, rcc) after them; ``compass``: with ``cardir`` first."""
     params = params or QSRParams()
-    names = [f"cardir={c}" for c in CARDIR_LABELS]
+    names = [f"cardir={c}" for c in CARDIR_LABELS] if compass else []
     names += [f"argd={c}" for c in params.argd_labels]
     names += [f"mos.{blk}={c}" for blk in ("A", "B") for c in ("m", "s")]
     names += [f"qtc.{q}={s}" for q in _QTC_SLOTS for s in _SYMBOLS]
@@ -103,23 +115,30 @@ def feature_names(feature_set: str = "both", params: QSRParams | None = None) ->
     if feature_set in ("quant", "both"):
         names += list(quantitative.NAMES)
     if feature_set in _QUALITATIVE:
-        names += qualitative_names(params, feature_set in _RELATIONAL)
+        names += qualitative_names(params, feature_set in _RELATIONAL, feature_set not in _TURN_FREE)
     return names
 
 
-def group_sizes(params: QSRParams | None = None, relations: bool = False) -> list[int]:
+def group_sizes(params: QSRParams | None = None, relations: bool = False, compass: bool = True) -> list[int]:
     """Symbols per qualitative one-hot group, in column order (their sum is the qualitative width)."""
     params = params or QSRParams()
     sizes = [len(CARDIR_LABELS), len(params.argd_values), 2, 2, 3, 3, 3, 3, len(_D_CARDIR), len(_D_ARGD)]
-    return sizes + ([len(params.orient_values), len(RCC_LABELS)] if relations else [])
+    sizes += [len(params.orient_values), len(RCC_LABELS)] if relations else []
+    return sizes if compass else sizes[1:]
 
 
-def _relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
+def _relations(ext: np.ndarray, block_size: float, params: QSRParams, faces_yaw: np.ndarray | None = None) -> np.ndarray:
     """Cardinal direction and argd bin of every frame of ``ext`` (..., T+1, 2, 3), mover first: int8
     (2, ..., T+1). Computed once per frame: each is both a frame's relation and the next frame's
-    previous one."""
+    previous one. ``faces_yaw`` (..., T+1): the direction's sectors are those of a square of this
+    yaw (A's offset turned by it) instead of the compass's."""
     a, b = ext[..., 0, :2], ext[..., 1, :2]
     dist = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+    if faces_yaw is not None:
+        c, s = np.cos(faces_yaw), np.sin(faces_yaw)
+        dx, dy = a[..., 0] - b[..., 0], a[..., 1] - b[..., 1]
+        a = np.stack([c * dx + s * dy, c * dy - s * dx], axis=-1)
+        b = np.zeros_like(a)
     return np.stack([cardir_index(a, b), argd_index(dist, np.asarray(params.argd_values) * block_size)])
 
 
@@ -220,8 +239,9 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     quant = feature_set in ("quant", "both")
     rel = feature_set in _RELATIONAL
     dim = len(feature_names(feature_set, params))
-    sizes = group_sizes(params, rel)
-    relations = _pair_relations(ext, block_size, params) if feature_set in _QUALITATIVE else None
+    compass = feature_set not in _TURN_FREE
+    sizes = group_sizes(params, rel, compass)
+    relations = _pair_relations(ext, block_size, params, compass) if feature_set in _QUALITATIVE else None
     # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
     # processed in cache-sized chunks, each written feature-axis first (contiguous column
     # writes) and transposed once into the output.
@@ -234,7 +254,7 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         if feature_set in _QUALITATIVE:
             codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
                                        block_size if rel else None)
-            _onehot(codes, sizes, buf[nq if quant else 0:])
+            _onehot(codes if compass else codes[1:], sizes, buf[nq if quant else 0:])
         out[s:e] = buf.T
     return out.reshape(lead + (dim,))
 
@@ -249,18 +269,21 @@ def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRP
     ``feature_set``: ``qual`` or ``qual_rel`` (the sets without continuous columns). Same
     arguments and errors as :func:`extract`.
     """
-    if feature_set not in ("qual", "qual_rel"):
-        raise InputError(f"extract_distinct: feature set {feature_set!r} has continuous columns; expected qual or qual_rel")
+    if feature_set not in DISTINCT_SETS:
+        raise InputError(f"extract_distinct: feature set {feature_set!r} has continuous columns; "
+                         f"expected one of {', '.join(DISTINCT_SETS)}")
     params = params or QSRParams()
     rel = feature_set in _RELATIONAL
+    compass = feature_set not in _TURN_FREE
     cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
-    relations = _pair_relations(ext, block_size, params)
-    sizes = group_sizes(params, rel)
+    relations = _pair_relations(ext, block_size, params, compass)
+    sizes = group_sizes(params, rel, compass)
     keys = np.empty(len(cur), dtype=np.int64)
     for s in range(0, len(cur), _CHUNK_FRAMES):
         e = min(s + _CHUNK_FRAMES, len(cur))
         codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
                                    block_size if rel else None)
+        codes = codes if compass else codes[1:]
         key = np.zeros(e - s, dtype=np.int64)
         for code, n in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
             key *= n + 1
@@ -295,10 +318,19 @@ def _frames(poses, moving, prev, block_size):
     return cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1), lead, ext
 
 
-def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams) -> np.ndarray:
-    """:func:`_relations` of every frame and of its previous frame, flattened: int8 (2 [this, previous], 2, M)."""
-    rel = _relations(ext, block_size, params)
+def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams, compass: bool = True) -> np.ndarray:
+    """:func:`_relations` of every frame and of its previous frame, flattened: int8 (2 [this, previous], 2, M).
+
+    ``compass=False``: both in the sectors of B's faces *in this frame* (B's yaw is known modulo
+    90 degrees, so one frame's sectors can sit two off the previous frame's; measured in the same
+    ones, the change between the frames is A's alone)."""
     m = ext[..., 1:, 0, 0].size  # the frames after the first of ext
+    if not compass:
+        faces = ext[..., 1:, 1, 2]
+        this = _relations(ext[..., 1:, :, :], block_size, params, faces)
+        before = _relations(ext[..., :-1, :, :], block_size, params, faces)
+        return np.stack([this.reshape(2, m), before.reshape(2, m)])
+    rel = _relations(ext, block_size, params)
     return np.stack([rel[..., 1:].reshape(2, m), rel[..., :-1].reshape(2, m)])
 
 

@@ -62,6 +62,14 @@ class AugmentationConfig:
     #: actions that get the scaled copies (away, next to: no gain measured; past, around: people
     #: passed and circled 1-3.5 block sizes off B)
     scale_actions: list = field(default_factory=lambda: ["closer"])
+    #: copies per take of these actions with the mover's path scaled about its own start, kept
+    #: where the action's rule still grades them 1 (lfo.evaluate.reach): other end distances.
+    #: 2 (with clean_negatives) raised closer cross-session final >= 0.8 from 0.70 to 0.88, past
+    #: synthetic-style 0.77 -> 0.90 and the classifier's cross-session accuracy 0.90 -> 0.92
+    #: (docs/models-results.md, 2026-12-19)
+    reach: int = 2
+    reach_range: list = field(default_factory=lambda: [0.4, 1.3])  # the scale factors drawn
+    reach_actions: list = field(default_factory=lambda: ["closer", "away", "past"])
     warps: list = field(default_factory=lambda: [0.6, 1.6])  # time-warp factors of own-action copies
     sparse: int = 1  # agent-style sparse-step copies per own-action demonstration
     stopped: int = 2  # "stopped half-way" copies per own-action demonstration (target held at the cut)
@@ -83,6 +91,12 @@ class AugmentationConfig:
     #: 2 raised held-out "final >= 0.8" (split seeds 0-2, qual) from 0.77 to 0.80 and AUC vs others
     #: from 0.947 to 0.953; 3 made one closer model collapse (rho 0.20)
     end_weight: float = 2.0
+    #: loss weight of own-action frames where the mover was not seen but filled (captured takes;
+    #: lfo.core.frame_runs; 0 masks them), in the models of filled_actions. Next to (its takes
+    #: end in contact, the cube behind the hand): final >= 0.8 on the scripted styles 0.58 -> 0.92,
+    #: in-performer 0.60 -> 1.00 (split seed 0); past and away fell with it (0.90 -> 0.79, 0.75 -> 0.54)
+    filled_weight: float = 0.3
+    filled_actions: list = field(default_factory=lambda: ["next_to"])  # the models filled_weight applies to
     none: bool = True  # classifier: idle starts of demonstrations as the "none" class
 
 
@@ -113,6 +127,13 @@ class ModelConfig:
     classifier: ClassifierConfig = field(default_factory=ClassifierConfig)
     #: an action's training demos that its own rule grades below this are not its positives (held-out: never)
     clean_positives: dict = field(default_factory=lambda: {"around": 0.5})
+    #: these actions' models do not take as negatives the other actions' training demos that the
+    #: action's own rule grades 1 (next to ends closer too; lfo.evaluate.positives.clean_negatives):
+    #: closer's final >= 0.8 on the 15-class "to" takes 0.19 -> 0.89; next to's on the scripted
+    #: styles 0.60 -> 0.79 once the closer reach copies ending beside B stopped being its negatives
+    clean_negatives: list = field(default_factory=lambda: ["closer", "next_to"])
+    #: an action's progress model on another feature set than the run's (``features=``): {action: set}
+    features: dict = field(default_factory=dict)
     test_fraction: float = 0.25  # held-out demonstrations per action (split by demonstration)
     val_fraction: float = 0.1  # of the rest, held back for the validation curve (logged, not trained on)
     all_actions: bool = False  # also train the other four progress models (full mean-final-progress matrix)

@@ -78,6 +78,7 @@ import numpy as np
 
 from lfo.core.actions import ACTIONS, parse_action
 from lfo.core.demonstration import Demonstration, Step
+from lfo.core.frame_runs import filled_mask
 from lfo.models.config import AugmentationConfig
 from lfo.utils.config import section
 from lfo.utils.errors import InputError
@@ -242,6 +243,34 @@ def end_weights(target: np.ndarray, end_weight: float) -> np.ndarray | None:
     return np.where(target >= 1.0, end_weight, 1.0).astype(np.float32)
 
 
+def seen_weights(demo: Demonstration, n: int, filled_weight: float) -> np.ndarray | None:
+    """Per-frame loss weights of a captured take: ``filled_weight`` where the mover was filled, not
+    seen (:func:`lfo.core.frame_runs.filled_mask`), 1 elsewhere; None when uniform or unrecorded.
+
+    Why: in 46 of the 110 real takes the mover is seen in under 30 % of the span, so much of what
+    a model learns "closer" looks like is the filler's straight lines; 0 masks those frames."""
+    if filled_weight == 1.0:
+        return None
+    mask = filled_mask(demo)
+    if mask is None or len(mask) != n or not mask.any():
+        return None
+    return np.where(mask, filled_weight, 1.0).astype(np.float32)
+
+
+def times(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    """The product of two optional per-frame weights (None = all ones)."""
+    if a is None or b is None:
+        return b if a is None else a
+    return (a * b).astype(np.float32)
+
+
+def resampled(weights: np.ndarray | None, src: np.ndarray) -> np.ndarray | None:
+    """Per-frame weights read at the source frame times ``src`` of a resampled copy (nearest frame)."""
+    if weights is None:
+        return None
+    return weights[np.clip(np.rint(src).astype(int), 0, len(weights) - 1)]
+
+
 def scaled_demos(demos: list[Demonstration], k: int, lo: float, hi: float, rng: np.random.Generator) -> list[Demonstration]:
     """``k`` copies of each demonstration with the mover's path scaled (see the module docstring)."""
     out: list[Demonstration] = []
@@ -301,6 +330,7 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
     scale_actions = _actions(cfg.scale_actions, "scale_actions")
     departures = _actions(cfg.departures, "departures")
     rest_actions = _actions(cfg.rest_actions, "rest_actions")
+    filled_actions = _actions(cfg.filled_actions, "filled_actions")
     for i, d in list(items):
         if d.action in scale_actions:
             items += [(i, c) for c in scaled_demos([d], int(cfg.scale), lo, hi, rng)]
@@ -319,18 +349,19 @@ def progress_sequences(demos: list[Demonstration], action: str, rng: np.random.G
             continue
         target = ramp(n, s0, s1)
         ew = float(cfg.end_weight)
-        out.append(Sequence(poses, d.moving, target, "own", i, frame_weight=end_weights(target, ew)))
+        seen_w = seen_weights(d, n, float(cfg.filled_weight)) if action in filled_actions else None
+        out.append(Sequence(poses, d.moving, target, "own", i, frame_weight=times(end_weights(target, ew), seen_w)))
         for f in cfg.warps:
             wp, src = time_warp(poses, float(f))
             tw = np.interp(src, np.arange(n), target).astype(np.float32)
-            out.append(Sequence(wp, d.moving, tw, f"warp{f}", i, frame_weight=end_weights(tw, ew)))
+            out.append(Sequence(wp, d.moving, tw, f"warp{f}", i, frame_weight=times(end_weights(tw, ew), resampled(seen_w, src))))
         speed = mean_speed(d)
         for _ in range(int(cfg.sparse)):
             if s1 - s0 < 4 or speed <= 0:
                 break
             sp, src = sparsify(poses, d.moving, s0, s1, int(rng.integers(8, 26)), speed, d.fps)
             tw = np.interp(src, np.arange(n), target).astype(np.float32)
-            out.append(Sequence(sp, d.moving, tw, "sparse", i, frame_weight=end_weights(tw, ew)))
+            out.append(Sequence(sp, d.moving, tw, "sparse", i, frame_weight=times(end_weights(tw, ew), resampled(seen_w, src))))
         for _ in range(int(cfg.stopped)):
             if s1 - s0 < 4:
                 break

@@ -68,9 +68,10 @@ class FeatureEncoder:
     def encode_distinct(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None):
         """(distinct normalised rows (U, D), every frame's row (..., T)) with ``rows[index] == encode(...)``,
         for the qualitative set (one-hot rows repeat); None for sets with continuous columns."""
-        if self.feature_set not in ("qual", "qual_rel"):
-            return None
         from lfo import features
+
+        if self.feature_set not in features.encode.DISTINCT_SETS:
+            return None
 
         rows, index = features.extract_distinct(poses, moving, block_size=self.block_size, params=self._qp, prev=prev,
                                                 feature_set=self.feature_set)

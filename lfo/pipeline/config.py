@@ -19,6 +19,7 @@ from lfo.features.qsr import QSRParams
 from lfo.models.config import ModelConfig
 from lfo.pipeline.stages.agents import AgentsStageConfig
 from lfo.pipeline.stages.events import EventsConfig
+from lfo.pipeline.stages.models import GeneralisationConfig
 
 
 @dataclass
@@ -46,10 +47,12 @@ class TrainConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     agent: AgentConfig = MISSING  # the default agent, whose score is the headline (tasks/agent/)
     agents: AgentsStageConfig = field(default_factory=AgentsStageConfig)  # the agents stage
+    #: the sets beyond the held-out split the models are measured on (cross-session, -recording, -style)
+    generalisation: GeneralisationConfig = field(default_factory=GeneralisationConfig)
     events: EventsConfig = field(default_factory=EventsConfig)  # the events pipeline (tasks/events/)
     #: null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
     data: Optional[str] = None
-    features: str = "qual"  # qual | quant | both (qual measured best on the real captures: docs/models.md)
+    features: str = "qual"  # qual | quant | both | qual_rel | qual_inv (qual measured best on the real captures: docs/models.md)
     seed: int = 0
     threads: int = 1  # torch CPU threads (0 = torch's default); small nets run fastest on one
     stage: str = "all"  # models | agents | all
@@ -147,6 +150,7 @@ class CaptureConfig:
     smooth: int = 3  # moving-average window in frames (0 = no smoothing)
     max_speed: float = 2.0  # m/s; faster single-frame jumps are rejected as flicker
     reroute: bool = True  # refill gaps during which a block went round the other one, hidden behind it
+    clear: bool = True  # move unseen frames out of the other cube's footprint (a fill never runs through it)
     hold_next_take: bool = True  # after a span, hold the scene at the take's end once the mover rests and leaves
     quiet: bool = False  # no progress bar
 

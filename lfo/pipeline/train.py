@@ -93,7 +93,8 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
             from lfo.pipeline.stages.models import run_models_stage
 
             summary["models"] = run_models_stage(captures.demos, action, cfg.features, OmegaConf.to_object(cfg.model),
-                                                 out, cfg.seed)
+                                                 out, cfg.seed, generalisation=OmegaConf.to_object(cfg.generalisation),
+                                                 data_path=data_path)
         if cfg.stage in ("agents", "all"):
             from lfo.models.progress import ProgressModel
             from lfo.pipeline.stages.agents import run_agents_stage
@@ -132,3 +133,8 @@ def print_summary(summary: dict) -> None:
     rows.append(("seconds", summary["seconds"]))
     width = max(len(str(k)) for k, _ in rows)
     print("\n".join(f"{str(k):<{width}}  {v}" for k, v in rows))
+    general = (summary.get("models") or {}).get("generalisation")
+    if general:
+        from lfo.evaluate.generalisation import table
+
+        print(f"\nBeyond the performer trained on ({summary['artifacts']}/generalisation.md):\n" + table(general))

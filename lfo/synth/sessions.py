@@ -25,6 +25,7 @@ import numpy as np
 
 from lfo.core.actions import ACTIONS, parse_action, sentence_for
 from lfo.core.constants import BLOCK_SIZE, FPS, TABLE_SIDE
+from lfo.core.frame_runs import runs, runs_to_mask
 from lfo.synth.ecat_writer import AnnotationRecord, BlockRecord, SessionRecord, write_session
 from lfo.synth.kinect import KinectCamera, Observation, load_markers
 from lfo.synth.performer import SHARED, STYLES, ScriptedSession, Style, perform_session
@@ -111,25 +112,10 @@ class SyntheticSession:
                        "note": "rotation: camera -> table; columns = camera x (left), y (up), z (view) axes"},
             "poses": self.script.poses.round(6).tolist(),
             "annotations": anns,
-            "seen": {n: _runs(m) for n, m in zip(self.names, seen)},
-            "lifted": {n: _runs(self.script.lifted[:, i]) for i, n in enumerate(self.names)},
+            "seen": {n: runs(m) for n, m in zip(self.names, seen)},
+            "lifted": {n: runs(self.script.lifted[:, i]) for i, n in enumerate(self.names)},
             "noise": noise,
         }
-
-
-def _runs(mask: np.ndarray) -> list[list[int]]:
-    """Inclusive [first, last] frame runs where ``mask`` is True."""
-    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
-    edges = np.flatnonzero(np.diff(m.astype(np.int8)))
-    return [[int(a), int(b) - 1] for a, b in zip(edges[::2], edges[1::2])]
-
-
-def runs_to_mask(runs: Iterable[Iterable[int]], length: int) -> np.ndarray:
-    """Inverse of the ``seen``/``lifted`` runs in ``truth.json``: a (length,) bool mask."""
-    mask = np.zeros(length, bool)
-    for a, b in runs:
-        mask[a: b + 1] = True
-    return mask
 
 
 def simulate_session(action: str, n: int, rng: np.random.Generator, key: str | None = None,

@@ -37,7 +37,8 @@ def test_cli_writes_demonstrations_summary_and_plots(sessions):
     assert [d.action for d in demos] == ["away", "closer"]  # sessions sorted by path
     d = demos[1]
     assert d.source == {"session": "SlideToward/Session1", "annotation": "a1", "span": [20, 60], "frame0": 15,
-                        "text": "Slide Shell toward Stella Artois"}
+                        "text": "Slide Shell toward Stella Artois",
+                        "filled": {"Shell": [], "Stella Artois": []}}  # every frame seen
     assert len(d.frames) == 60 - 20 + 1 + 2 * 5 and d.moving == 0 and d.names == ["Shell", "Stella Artois"]
     assert d.table == pytest.approx((-0.762, -0.762, 0.762, 0.762), abs=1e-3)
     raw = json.loads((sessions / "out" / "demos.json").read_text())

@@ -60,6 +60,9 @@ def make_demo(action: str, rng: np.random.Generator, moving: int = 0, frame0: in
     static = 1 - moving
     frames[:, static, :2] = b
     frames[:, static, 2] = rng.uniform(-0.7, 0.7)
+    if action == "next_to":  # side by side: B faces the mover's end square on, and A ends square with B
+        side = path[-1] - b
+        frames[:, static, 2] = yaw1 = math.atan2(side[1], side[0])
     mover = np.concatenate([np.repeat(path[:1], MARGIN, 0), path, np.repeat(path[-1:], MARGIN, 0)])
     frames[:, moving, :2] = mover
     frames[:, moving, 2] = np.interp(np.arange(t), [MARGIN, MARGIN + n - 1], [yaw0, yaw1])

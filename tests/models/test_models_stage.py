@@ -13,18 +13,21 @@ from tests.helpers.handmade import make_demo, make_demos
 
 TINY_CFG = {"network": {"hidden": 16}, "classifier": {"hidden": 16}, "training": {"max_epochs": 2, "batches_per_epoch": 3},
             "augmentation": {"rigid": 0, "warps": []}, "all_actions": True}
+#: Only the in-performer set (the others train more models or read more data; tested below).
+NO_GENERALISATION = {"recordings": None, "styles": [], "cross_session": False}
 
 
 def test_stage_writes_models_metrics_and_plots(tmp_path):
     demos = make_demos(4, seed=9)
-    metrics = run_models_stage(demos, "next", "both", TINY_CFG, tmp_path / "art", seed=1, progress_bar=False)
+    metrics = run_models_stage(demos, "next", "both", TINY_CFG, tmp_path / "art", seed=1, progress_bar=False,
+                               generalisation=NO_GENERALISATION)
     art = tmp_path / "art"
     assert ProgressModel.load(art / "progress").action == "next_to"
     assert ActionClassifier.load(art / "classifier").version == "v1"
     assert (art / "others" / "around" / "progress" / "model.json").is_file()
     saved = json.loads((art / "metrics.json").read_text())
     assert saved["action"] == "next_to" and saved["split"]["by"] == "demonstration"
-    assert saved["split"]["train"] + saved["split"]["test"] == len(demos)
+    assert saved["split"]["train"] - saved["split"]["reach_copies"] + saved["split"]["test"] == len(demos)
     pm = saved["progress_matrix"]
     assert pm["columns"][0] == "next_to" and len(pm["columns"]) == 5 and len(pm["rows"]) == 5
     assert set(saved["targets"]) == {"spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed",
@@ -50,7 +53,7 @@ def test_metrics_name_each_held_out_demo_with_its_rule_grade(tmp_path):
         if d.action == "closer" and i % 2:
             demos[i] = dataclasses.replace(d, frames=np.repeat(d.frames[:1], len(d.frames), axis=0))
     metrics = run_models_stage(demos, "closer", "qual", {**TINY_CFG, "plots": False}, tmp_path / "art", seed=0,
-                               progress_bar=False)
+                               progress_bar=False, generalisation=NO_GENERALISATION)
     held = metrics["split"]["test_demos"]
     by_id = {f"{d.source['session']}#{d.source['annotation']}": d for d in demos}
     closer = metrics["progress"]["closer"]  # split seed 0 holds out one closer: a still one
@@ -96,3 +99,65 @@ def test_positives_its_own_rule_rejects_are_left_out_of_that_action_only():
         min_grades({"around": "lots"})
     with pytest.raises(InputError):
         min_grades({"sideways": 0.5})
+
+
+def test_generalisation_rows_cross_session_and_synthetic_styles(tmp_path, monkeypatch):
+    """Two sessions of closer: each held out in turn, retrained on the other; a style set scored."""
+    monkeypatch.setenv("LFO_CACHE", str(tmp_path / "cache"))
+    demos = make_demos(4, seed=2)
+    for k, d in enumerate(d for d in demos if d.action == "closer"):
+        d.source = {**d.source, "session": f"hand/closer-S{k % 2 + 1}", "annotation": f"a{k}"}
+    small = {**TINY_CFG, "all_actions": False, "plots": False, "network": {"hidden": 8, "ensemble": 1},
+             "classifier": {"hidden": 8, "ensemble": 1}}
+    metrics = run_models_stage(demos, "closer", "qual", small, tmp_path / "art", seed=0, progress_bar=False,
+                               generalisation={"recordings": None, "styles": ["fast"], "takes": 1})
+    rows = metrics["generalisation"]
+    assert [f["held_out"] for f in rows["cross-session"]["folds"]] == ["hand/closer-S1", "hand/closer-S2"]
+    assert rows["cross-session"]["actions"]["closer"]["n_own"] == 4  # both sessions' takes, each once
+    style = rows["synthetic-style"]
+    assert style["n"] == 5 and style["actions"]["closer"]["n_own"] == 1 and style["classifier"]["n"] == 5
+    assert rows["cross-recording"].startswith("no 15-class recordings")
+    held = rows["in-performer"]
+    assert held["actions"]["closer"]["final_ge_0.8"] == metrics["progress"]["closer"]["final_ge_0.8_fraction"]
+    table = (tmp_path / "art" / "generalisation.md").read_text()
+    assert "| cross-session |" in table and "| synthetic-style | 5 |" in table
+
+
+def test_negatives_that_perform_the_action_are_left_out_only_where_asked():
+    """The next-to takes end closer too (closer's rule grades them 1): with clean_negatives=[closer]
+    they are not closer's negatives; past's negatives and the positives stay as they were."""
+    from lfo.evaluate.positives import clean_negatives
+    from lfo.evaluate.rules import evaluate
+
+    demos = make_demos(3, seed=4)
+    performing = [d for d in demos if d.action != "closer" and evaluate(d, "closer") >= 1]
+    assert any(d.action == "next_to" for d in performing)
+    keep, dropped = clean_negatives(demos, "closer", ["closer"])
+    assert len(dropped) == len(performing) and len(keep) == len(demos) - len(performing)
+    assert all(d.action == "closer" or evaluate(d, "closer") < 1 for d in keep)
+    assert clean_negatives(demos, "past", ["closer"]) == (demos, [])
+    assert clean_negatives(demos, "closer", []) == (demos, [])
+    with pytest.raises(InputError):
+        clean_negatives(demos, "closer", ["sideways"])
+
+
+def test_stage_counts_reach_copies_and_left_out_negatives(tmp_path):
+    import dataclasses
+
+    demos = [dataclasses.replace(d, source={**d.source, "annotation": f"a{i}"}) for i, d in enumerate(make_demos(4, seed=9))]
+    cfg = {**TINY_CFG, "all_actions": False, "plots": False, "network": {"hidden": 8, "ensemble": 1},
+           "classifier": {"hidden": 8, "ensemble": 1}, "clean_negatives": ["closer"], "features": {"next": "qual_rel"},
+           "augmentation": {**TINY_CFG["augmentation"], "reach": 2}}
+    metrics = run_models_stage(demos, "closer", "qual", cfg, tmp_path / "art", seed=0, progress_bar=False,
+                               generalisation=NO_GENERALISATION)
+    split = metrics["split"]
+    assert split["reach_copies"] > 0 and split["train"] == split["reach_copies"] + len(demos) - split["test"]
+    assert metrics["progress"]["closer"]["negatives_left_out"]
+    assert not set(metrics["progress"]["closer"]["negatives_left_out"]) & set(split["test_demos"])
+    assert metrics["progress"]["closer"]["feature_set"] == "qual"  # the run's set; next to would get qual_rel
+    from lfo.models.config import model_config
+    from lfo.pipeline.stages.models import features_of
+
+    assert features_of(model_config(cfg), "next_to", "qual") == "qual_rel"
+    with pytest.raises(InputError):
+        features_of(model_config({"features": {"closer": "sparkly"}}), "closer", "qual")

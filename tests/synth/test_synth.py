@@ -15,12 +15,13 @@ from lfo.core.actions import ACTIONS, parse_sentence
 from lfo.core.angles import wrap_quarter
 from lfo.core.constants import BLOCK_SIZE, TABLE_SIDE
 from lfo.core.footprints import overlap
+from lfo.core.frame_runs import runs_to_mask
 from lfo.pipeline.commands import run_command
 from lfo.synth.__main__ import main
 from lfo.synth.default_data import VERSION, default_dataset
 from lfo.synth.kinect import GLYPH_SIDE, MARKERS, KinectCamera, glyph_corners
 from lfo.synth.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_session
-from lfo.synth.sessions import ACTION_FOLDERS, generate_dataset, runs_to_mask, simulate_session
+from lfo.synth.sessions import ACTION_FOLDERS, generate_dataset, simulate_session
 from lfo.utils.errors import InputError
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "data"
