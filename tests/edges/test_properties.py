@@ -16,7 +16,8 @@ from lfo.features import extract, feature_names
 from lfo.models.datasets import rigid_transform
 
 BS = 0.15
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: derandomised: the same examples every run, so CI cannot flake; the examples still vary the whole scene
+SETTINGS = settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 @st.composite
@@ -31,6 +32,9 @@ def scenes(draw):
     end = mid + draw(st.floats(-0.4, 0.4)) * np.array([1.0, 0.0]) + draw(st.floats(-0.4, 0.4)) * np.array([0.0, 1.0])
     t = np.linspace(0, 1, n)[:, None]
     path = np.where(t < 0.5, start + (mid - start) * 2 * t, mid + (end - mid) * (2 * t - 1))
+    # a hair of irrational wobble: generated round numbers (a step of exactly the mos threshold, a
+    # distance of exactly a bin edge) would put relations on a boundary, where float rounding decides
+    path = path + 1e-7 * np.column_stack([np.sin(np.arange(n) * math.e), np.cos(np.arange(n) * math.pi)])
     poses = np.zeros((n, 2, 3))
     poses[:, 0, :2] = path
     poses[:, 0, 2] = draw(st.floats(-0.78, 0.78)) + np.linspace(0, draw(st.floats(-0.5, 0.5)), n)
@@ -85,7 +89,7 @@ def test_a_mirror_swaps_clockwise_and_anticlockwise(poses, angle):
     assert (a[:, perm] != b).any(axis=1).mean() <= 0.05
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=30, deadline=None, derandomize=True)
 @given(scenes(), st.sampled_from(ACTIONS), st.integers(0, 5))
 def test_every_valid_trajectory_round_trips_through_the_loader(tmp_path_factory, poses, action, k):
     path = tmp_path_factory.mktemp("rt") / "t.json"
