@@ -67,9 +67,8 @@ def agents_check(out: Path, seed: int, n: int) -> dict:
     rows = {}
     for action in ACTIONS:
         base = out / f"seed{seed}"
-        folder = base / "progress" if (base / "progress" / "model.json").exists() and \
-            ProgressModel.load(base / "progress").action == action else base / "others" / action / "progress"
-        model = ProgressModel.load(folder)
+        other = base / "others" / action / "progress"  # the task's own model sits in progress/
+        model = ProgressModel.load(other if other.is_dir() else base / "progress")
         table = Table(block_size=model.block_size)
         demos = perform_layouts(action, registry.DEFAULT, {}, random_layouts(n, EVAL_SEED + seed, table), table, model,
                                 seed=seed, progress_bar=False)

@@ -21,6 +21,7 @@ import numpy as np
 from lfo.core.actions import parse_action
 from lfo.core.demonstration import Demonstration
 from lfo.evaluate.rules import evaluate
+from lfo.models.datasets import span_frames
 from lfo.utils.errors import InputError
 
 
@@ -35,8 +36,6 @@ def reach_copies(demos: list[Demonstration], actions, k: int, lo: float, hi: flo
         raise InputError(f"reach_actions: expected a list of actions, got {actions!r}") from None
     if not (0 < lo <= hi):
         raise InputError(f"reach_range: expected 0 < low <= high, got [{lo}, {hi}]")
-    from lfo.models.datasets import span_frames
-
     out: list[Demonstration] = []
     for d in demos:
         if d.action not in chosen or d.frames is None or len(d.frames) < 2 or k <= 0:

@@ -157,14 +157,13 @@ def generalisation_rows(models: dict, clf, train: list[Demonstration], test: lis
     rows["cross-session"] = cross_session(models, train, test, feature_set, cfg, seed, progress_bar) \
         if gcfg.cross_session else "off (generalisation.cross_session=false)"
     recordings = recordings_path(gcfg.recordings, data_path)
+    from lfo.capture.demos import load_captures
+
     if recordings is None:
         rows["cross-recording"] = "no 15-class recordings (generalisation.recordings=DIR)"
     else:
-        from lfo.capture.demos import load_captures
-
         rows["cross-recording"] = gen.figures(models, clf, load_captures(recordings).demos)
     if gcfg.styles:
-        from lfo.capture.demos import load_captures
         from lfo.synth.default_data import style_dataset
 
         style_demos = [d for s in gcfg.styles for d in load_captures(style_dataset(s, gcfg.takes, seed)).demos]
