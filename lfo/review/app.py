@@ -12,10 +12,9 @@ manifest listed, from that manifest's folder.
 
 from __future__ import annotations
 
-import logging
-import time
+import secrets
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 from fastapi import Body, FastAPI, Form, Request
 from fastapi.exceptions import RequestValidationError
@@ -24,16 +23,16 @@ from fastapi.staticfiles import StaticFiles
 from fastapi.templating import Jinja2Templates
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from lfo.review import access
 from lfo.review import results as results_mod
+from lfo.review.guard import BODY_TIMEOUT_S, LOCAL_HOSTS, Guard, csrf_token
 from lfo.review.store import Experiment, NotFound, Rater, Store, Unauthorized
 from lfo.review.validation import COMMENT_REQUIRED, MAX_COMMENT, MAX_NAME, default_sentences
 from lfo.utils.errors import InputError
 
 HERE = Path(__file__).resolve().parent
 COOKIE = "lfo_rater"
-#: Largest request body accepted (a comment is at most 2000 characters).
-MAX_BODY = 64 * 1024
-log = logging.getLogger("lfo.review.http")
+EXPERIMENTER_COOKIE = "lfo_experimenter"
 
 QUESTIONS = {
     "grade": "On a scale of 0 to 10, how well does the video show the sentence?",
@@ -42,56 +41,68 @@ QUESTIONS = {
 }
 
 
-class RequestGuard:
-    """ASGI middleware: refuse oversized or unsized POST bodies (413/411) and log every request."""
+class TooManyAttempts(InputError):
+    """Too many failed sign-ins from this client (the web app answers 429)."""
 
-    def __init__(self, app, max_body: int = MAX_BODY):
-        self.app, self.max_body = app, max_body
-
-    async def __call__(self, scope, receive, send):
-        if scope["type"] != "http":
-            return await self.app(scope, receive, send)
-        t0 = time.perf_counter()
-        status = {"code": 0}
-
-        async def send_logged(message):
-            if message["type"] == "http.response.start":
-                status["code"] = message["status"]
-            await send(message)
-
-        try:
-            headers = dict(scope.get("headers") or [])
-            length = headers.get(b"content-length")
-            if scope["method"] in ("POST", "PUT", "PATCH"):
-                if length is None or not length.isdigit():
-                    return await _plain_response(send_logged, 411, b"a request body needs a Content-Length")
-                if int(length) > self.max_body:
-                    return await _plain_response(send_logged, 413, b"request body too large")
-            await self.app(scope, receive, send_logged)
-        finally:
-            client = scope.get("client") or ("-", 0)
-            path = scope.get("path", "")
-            log.info('%s "%s %s" %s %.1fms', client[0], scope["method"], path, status["code"],
-                     1000 * (time.perf_counter() - t0))
+    def __init__(self, wait_s: float):
+        self.wait_s = wait_s
+        super().__init__(f"too many failed sign-ins: wait {int(wait_s) + 1} s")
 
 
-async def _plain_response(send, code: int, body: bytes) -> None:
-    await send({"type": "http.response.start", "status": code,
-                "headers": [(b"content-type", b"text/plain; charset=utf-8"), (b"content-length", str(len(body)).encode())]})
-    await send({"type": "http.response.body", "body": body})
+def create_app(store: Store, experimenter_token: str | None = None, hosts: Iterable[str] = (),
+               body_timeout_s: float = BODY_TIMEOUT_S, limiter: access.FailureLimiter | None = None) -> FastAPI:
+    """The FastAPI app bound to ``store`` (one store per app; no module-level state).
 
-
-def create_app(store: Store) -> FastAPI:
-    """The FastAPI app bound to ``store`` (one store per app; no module-level state)."""
+    Args:
+        experimenter_token: what the results, the exports and clips by id need (a random one if
+            None: read it back from ``app.state.experimenter_token``).
+        hosts: host names the server answers to besides 127.0.0.1, localhost and ::1.
+        body_timeout_s: seconds a client has to send a request body.
+        limiter: counts failed sign-ins (a fresh one if None).
+    """
     app = FastAPI(title="lfo review", docs_url=None, redoc_url=None, openapi_url=None)
+    secret = store.secret()
+    token = experimenter_token or secrets.token_urlsafe(24)
+    app.state.experimenter_token = token
+    experimenter_cookie = access.derive(secret, "experimenter", token)
+    limiter = limiter or access.FailureLimiter()
     templates = Jinja2Templates(directory=str(HERE / "templates"))
-    templates.env.globals.update(MAX_COMMENT=MAX_COMMENT, MAX_NAME=MAX_NAME, QUESTIONS=QUESTIONS)
+    templates.env.globals.update(MAX_COMMENT=MAX_COMMENT, MAX_NAME=MAX_NAME, QUESTIONS=QUESTIONS, csrf_token=csrf_token)
     app.mount("/static", StaticFiles(directory=str(HERE / "static")), name="static")
-    app.add_middleware(RequestGuard)
-    app.include_router(results_mod.router(store, templates))
+    app.add_middleware(Guard, secret=secret, hosts=(*LOCAL_HOSTS, *hosts), body_timeout_s=body_timeout_s)
 
     def current_rater(request: Request) -> Rater:
         return store.rater(request.cookies.get(COOKIE))
+
+    def is_experimenter(request: Request) -> bool:
+        bearer = request.headers.get("authorization", "")
+        if bearer.lower().startswith("bearer "):
+            return access.same(bearer[7:].strip(), token)
+        return access.same(request.cookies.get(EXPERIMENTER_COOKIE), experimenter_cookie)
+
+    def require_experimenter(request: Request) -> None:
+        if not is_experimenter(request):
+            raise Unauthorized("the results need the experimenter's token (printed when the server started)")
+
+    def check_attempts(request: Request, name: object) -> tuple[str, str]:
+        client = (request.client.host if request.client else "-")
+        keys = (f"client:{client}", f"client:{client}:name:{str(name)[:MAX_NAME]}")
+        wait = max(limiter.blocked(keys[0], access.MAX_FAILURES_PER_CLIENT),
+                   limiter.blocked(keys[1], access.MAX_FAILURES_PER_NAME))
+        if wait > 0:
+            raise TooManyAttempts(wait)
+        return keys
+
+    def sign_in(request: Request, name: object, code: object) -> Rater:
+        keys = check_attempts(request, name)
+        try:
+            return store.sign_in(name, code)
+        except Unauthorized:
+            for key in keys:
+                limiter.fail(key)
+            raise
+
+    app.include_router(results_mod.router(store, templates, require_experimenter))
 
     def page(request: Request, name: str, context: dict, status: int = 200) -> HTMLResponse:
         return templates.TemplateResponse(request, name, context, status_code=status)
@@ -104,8 +115,12 @@ def create_app(store: Store) -> FastAPI:
 
     @app.exception_handler(InputError)
     async def input_error(request: Request, exc: InputError):
-        status = 404 if isinstance(exc, NotFound) else 401 if isinstance(exc, Unauthorized) else 422
-        return error_response(request, status, str(exc))
+        status = (404 if isinstance(exc, NotFound) else 401 if isinstance(exc, Unauthorized)
+                  else 429 if isinstance(exc, TooManyAttempts) else 422)
+        resp = error_response(request, status, str(exc))
+        if isinstance(exc, TooManyAttempts):
+            resp.headers["Retry-After"] = str(int(exc.wait_s) + 1)
+        return resp
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(request: Request, exc: RequestValidationError):
@@ -131,26 +146,49 @@ def create_app(store: Store) -> FastAPI:
         return page(request, "home.html", {"rater": rater, "rows": rows})
 
     @app.post("/signin")
-    def signin(request: Request, name: str = Form("")):
+    def signin(request: Request, name: str = Form(""), code: str = Form("")):
         try:
-            rater = store.sign_in(name)
+            rater = sign_in(request, name, code)
+        except TooManyAttempts:
+            raise
         except InputError as exc:
-            return page(request, "signin.html", {"error": str(exc), "name": name[:MAX_NAME]}, 422)
+            return page(request, "signin.html", {"error": str(exc), "name": name[:MAX_NAME]}, 401)
         resp = RedirectResponse("/", status_code=303)
-        _set_cookie(resp, rater)
+        _set_cookie(resp, request, COOKIE, rater.token)
         return resp
 
     @app.post("/signout")
-    def signout():
+    def signout(request: Request):
         resp = RedirectResponse("/", status_code=303)
-        resp.delete_cookie(COOKIE)
+        for name in (COOKIE, EXPERIMENTER_COOKIE):
+            resp.delete_cookie(name, path="/", httponly=True, samesite="strict", secure=request.url.scheme == "https")
         return resp
 
+    @app.get("/api/session")
+    def api_session(request: Request):
+        """The CSRF token an API client sends as ``X-CSRF-Token`` (and who is signed in)."""
+        try:
+            name = current_rater(request).name
+        except Unauthorized:
+            name = None
+        return {"csrf": csrf_token(request), "rater": name, "experimenter": is_experimenter(request)}
+
     @app.post("/api/signin")
-    def api_signin(payload: dict = Body(...)):
-        rater = store.sign_in(payload.get("name"))
-        resp = JSONResponse({"rater": rater.id, "name": rater.name, "token": rater.token})
-        _set_cookie(resp, rater)
+    def api_signin(request: Request, payload: dict = Body(...)):
+        rater = sign_in(request, payload.get("name"), payload.get("code"))
+        resp = JSONResponse({"rater": rater.id, "name": rater.name})
+        _set_cookie(resp, request, COOKIE, rater.token)
+        return resp
+
+    @app.post("/experimenter")
+    def experimenter_signin(request: Request, token: str = Form(""), next: str = Form("/results")):
+        keys = check_attempts(request, "experimenter")
+        if not access.same(token.strip(), app.state.experimenter_token):
+            for key in keys:
+                limiter.fail(key)
+            return page(request, "experimenter.html", {"error": "wrong experimenter token"}, 401)
+        resp = RedirectResponse(next if next in results_mod.PAGES else "/results", status_code=303)
+        _set_cookie(resp, request, EXPERIMENTER_COOKIE, experimenter_cookie)
         return resp
 
     # ---------------------------------------------------------------- experiments
@@ -235,7 +273,8 @@ def create_app(store: Store) -> FastAPI:
         return _video(store.clip_file(item.shown[k]))
 
     @app.get("/clip/{clip_id}")
-    def clip_video(clip_id: str):
+    def clip_video(request: Request, clip_id: str):
+        require_experimenter(request)  # by id only for the experimenter: a rater could match bytes and unblind
         return _video(store.clip_file(clip_id))
 
     return app
@@ -247,8 +286,10 @@ def _video(path: Path) -> FileResponse:
                         headers={"Cache-Control": "private, max-age=3600"})
 
 
-def _set_cookie(resp, rater: Rater) -> None:
-    resp.set_cookie(COOKIE, rater.token, max_age=60 * 60 * 24 * 30, httponly=True, samesite="lax", path="/")
+def _set_cookie(resp, request: Request, name: str, value: str) -> None:
+    """HttpOnly, SameSite=Strict, Secure behind https; 30 days, so a rater can come back tomorrow."""
+    resp.set_cookie(name, value, max_age=60 * 60 * 24 * 30, httponly=True, samesite="strict", path="/",
+                    secure=request.url.scheme == "https")
 
 
 def _step_times(clip: dict) -> list[dict]:

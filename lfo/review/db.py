@@ -89,6 +89,12 @@ MIGRATIONS: tuple[str, ...] = (
     CREATE INDEX answers_item ON answers (item_id);
     CREATE INDEX queue_item ON queue (item_id);
     """,
+    # 3: invited raters sign in with an access code (stored hashed); the server's persistent secrets.
+    """
+    ALTER TABLE raters ADD COLUMN code_hash TEXT;
+    ALTER TABLE raters ADD COLUMN invited TEXT;
+    CREATE TABLE settings (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+    """,
 )
 SCHEMA_VERSION = len(MIGRATIONS)
 
@@ -100,16 +106,23 @@ class Database:
         self.path = Path(path)
         self._local = threading.local()
         self._write_lock = threading.Lock()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._migrate()
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"cannot make the database's folder ({exc.strerror})", self.path) from None
+        try:
+            self._migrate()
+        except sqlite3.DatabaseError as exc:  # not a database, a damaged one, a read-only folder
+            self.close()
+            raise InputError(f"not a usable review database ({exc})", self.path) from None
 
     def _connect(self) -> sqlite3.Connection:
         try:
             db = sqlite3.connect(self.path, timeout=30, isolation_level=None)
+            db.row_factory = sqlite3.Row
+            mode = sql.configure(db)
         except sqlite3.Error as exc:
             raise InputError(f"cannot open the review database ({exc})", self.path) from exc
-        db.row_factory = sqlite3.Row
-        mode = sql.configure(db)
         if mode.lower() != "wal":
             raise InputError(f"cannot switch the database to WAL (got {mode!r})", self.path)
         return db

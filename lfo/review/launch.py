@@ -6,7 +6,9 @@ they all exercise the real command, not an in-process stand-in.
 
 from __future__ import annotations
 
+import csv
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -30,6 +32,8 @@ class ServerProcess:
     proc: subprocess.Popen
     url: str
     log: Path
+    token: str  # the experimenter's token
+    codes: dict[str, str]  # access codes of the raters invited by this start (name -> code)
 
     def kill(self) -> None:
         """SIGKILL: no chance to flush or clean up (what a power cut or OOM kill does to it)."""
@@ -54,15 +58,25 @@ class ServerProcess:
 
 
 def start_server(db: str | os.PathLike, clips: str | os.PathLike | None = None, port: int | None = None,
-                 log: str | os.PathLike | None = None, timeout: float = 90.0, extra: tuple[str, ...] = ()) -> ServerProcess:
-    """Run ``python -m lfo.review clips=... db=... port=...``; return once ``GET /`` answers 200."""
+                 log: str | os.PathLike | None = None, timeout: float = 90.0, extra: tuple[str, ...] = (),
+                 raters: tuple[str, ...] | list[str] = (), token: str | None = None) -> ServerProcess:
+    """Run ``python -m lfo.review clips=... db=... port=...`` (inviting ``raters``; the experimenter's
+    token ``token`` or a random one, passed as ``LFO_REVIEW_TOKEN``); return once ``GET /`` answers 200."""
     port = port or free_port()
-    log = Path(log) if log else Path(db).with_suffix(f".{port}.log")
-    args = [sys.executable, "-m", "lfo.review", f"db={Path(db).resolve()}", f"port={port}", "host=127.0.0.1", *extra]
+    db = Path(db).resolve()
+    log = Path(log) if log else db.with_suffix(f".{port}.log")
+    token = token or secrets.token_urlsafe(24)
+    args = [sys.executable, "-m", "lfo.review", f"db={db}", f"port={port}", "host=127.0.0.1", *extra]
     if clips is not None:
         args.append(f"clips={Path(clips).resolve()}")
+    codes_file = db.with_suffix(f".{port}.codes.csv")
+    if raters:
+        raters_file = db.with_suffix(f".{port}.raters.txt")
+        raters_file.write_text("".join(f"{name}\n" for name in raters), encoding="utf-8")
+        args += [f"raters={raters_file}", f"codes={codes_file}"]
     fh = open(log, "ab")
-    proc = subprocess.Popen(args, stdout=fh, stderr=subprocess.STDOUT, cwd=Path(db).resolve().parent)
+    proc = subprocess.Popen(args, stdout=fh, stderr=subprocess.STDOUT, cwd=db.parent,
+                            env={**os.environ, "LFO_REVIEW_TOKEN": token})
     fh.close()
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + timeout
@@ -72,7 +86,11 @@ def start_server(db: str | os.PathLike, clips: str | os.PathLike | None = None, 
         try:
             with urllib.request.urlopen(url + "/", timeout=2) as resp:
                 if resp.status == 200:
-                    return ServerProcess(proc, url, log)
+                    codes = {}
+                    if raters and codes_file.exists():
+                        with open(codes_file, newline="", encoding="utf-8") as f:
+                            codes = {row["name"]: row["code"] for row in csv.DictReader(f)}
+                    return ServerProcess(proc, url, log, token, codes)
         except (urllib.error.URLError, ConnectionError, TimeoutError, OSError):
             time.sleep(0.1)
     proc.kill()

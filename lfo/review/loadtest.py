@@ -1,6 +1,6 @@
 """Concurrent raters against a running review server (the load benchmark and durability test).
 
-Each simulated rater signs in, reads its queue of the grade experiment and submits answers
+Each simulated rater (invited, so it has an access code) signs in, reads its queue of the grade experiment and submits answers
 through ``POST /api/answers`` as fast as the server acknowledges them. Every acknowledged
 (2xx) answer is recorded, so a test can check afterwards that none was lost.
 """
@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import httpx
 
+from lfo.review import client
+
 
 @dataclass
 class LoadResult:
@@ -24,11 +26,16 @@ class LoadResult:
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
 
-def _rater(base: str, name: str, experiment: int, n: int, seed: int, out: LoadResult, stop: threading.Event) -> None:
+def rater_names(raters: int, prefix: str = "rater") -> list[str]:
+    """The names :func:`run_load` signs in as (invite these)."""
+    return [f"{prefix}-{i:02d}" for i in range(raters)]
+
+
+def _rater(base: str, name: str, code: str, experiment: int, n: int, seed: int, out: LoadResult,
+           stop: threading.Event) -> None:
     rng = random.Random(seed)
     try:
-        with httpx.Client(base_url=base, timeout=60) as c:
-            c.post("/api/signin", json={"name": name}).raise_for_status()
+        with client.rater(base, name, code) as c:
             queue = c.get(f"/api/experiments/{experiment}/queue").json()
             for entry in queue[:n]:
                 if stop.is_set():
@@ -49,15 +56,16 @@ def _rater(base: str, name: str, experiment: int, n: int, seed: int, out: LoadRe
             out.errors.append(f"{name}: {type(exc).__name__}")
 
 
-def run_load(base: str, raters: int = 20, answers: int = 50, experiment: int = 1, seed: int = 0,
-             stop: threading.Event | None = None, prefix: str = "rater", out: LoadResult | None = None) -> LoadResult:
-    """``raters`` threads, each submitting ``answers`` grades concurrently; blocks until all finish.
+def run_load(base: str, codes: dict[str, str], answers: int = 50, experiment: int = 1, seed: int = 0,
+             stop: threading.Event | None = None, out: LoadResult | None = None) -> LoadResult:
+    """One thread per invited rater of ``codes`` (name -> access code), each submitting ``answers``
+    grades concurrently; blocks until all finish.
 
     Pass ``out`` to watch the acknowledgements arrive from another thread.
     """
     out, stop = out or LoadResult(), stop or threading.Event()
-    threads = [threading.Thread(target=_rater, args=(base, f"{prefix}-{i:02d}", experiment, answers, seed + i, out, stop),
-                                daemon=True) for i in range(raters)]
+    threads = [threading.Thread(target=_rater, args=(base, name, code, experiment, answers, seed + i, out, stop),
+                                daemon=True) for i, (name, code) in enumerate(sorted(codes.items()))]
     t0 = time.perf_counter()
     for t in threads:
         t.start()
@@ -99,8 +107,8 @@ def load_run(workdir, raters: int = 20, answers: int = 50) -> dict:
     workdir = Path(workdir)
     load_clips(workdir / "clips", answers)
     db = workdir / "load.sqlite"
-    with start_server(db, workdir / "clips") as server:
-        res = run_load(server.url, raters, answers)
+    with start_server(db, workdir / "clips", raters=rater_names(raters)) as server:
+        res = run_load(server.url, server.codes, answers)
     lat = sorted(res.latencies)
     return {"raters": raters, "answers_each": answers, "acknowledged": len(res.acked), "errors": len(res.errors),
             "first_errors": res.errors[:3], **check_store(db, res.acked), "seconds": round(res.seconds, 3),
@@ -125,9 +133,10 @@ def durability_run(workdir, raters: int = 8, answers: int = 25, kill_after: int 
     load_clips(workdir / "clips", answers)
     db = workdir / "durable.sqlite"
     stop = threading.Event()
-    first = start_server(db, workdir / "clips")
+    first = start_server(db, workdir / "clips", raters=rater_names(raters))
+    codes = first.codes
     res = LoadResult()
-    runner = threading.Thread(target=run_load, args=(first.url, raters, answers), kwargs={"stop": stop, "out": res})
+    runner = threading.Thread(target=run_load, args=(first.url, codes, answers), kwargs={"stop": stop, "out": res})
     runner.start()
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and runner.is_alive() and len(res.acked) < kill_after:
@@ -138,8 +147,8 @@ def durability_run(workdir, raters: int = 8, answers: int = 25, kill_after: int 
     killed_at = len(res.acked)
     after_kill = check_store(db, res.acked)
     with start_server(db, workdir / "clips") as second:
-        again = _resubmit(second.url, res.acked)
-        rest = run_load(second.url, raters, answers)  # everyone carries on where they were
+        again = _resubmit(second.url, codes, res.acked)
+        rest = run_load(second.url, codes, answers)  # everyone carries on where they were
     final = check_store(db, res.acked + rest.acked)
     return {"acknowledged_before_kill": killed_at, "rows_after_restart": after_kill["rows"],
             "lost_after_restart": after_kill["lost"], "integrity_after_restart": after_kill["integrity"],
@@ -148,15 +157,14 @@ def durability_run(workdir, raters: int = 8, answers: int = 25, kill_after: int 
             "expected_rows": raters * answers}
 
 
-def _resubmit(base: str, acked: list[tuple[str, int, int]]) -> int:
+def _resubmit(base: str, codes: dict[str, str], acked: list[tuple[str, int, int]]) -> int:
     """Send every acknowledged answer again; return how many were stored anew (must be 0)."""
     created = 0
     by_rater: dict[str, list[int]] = {}
     for name, item, _ in acked:
         by_rater.setdefault(name, []).append(item)
     for name, items in by_rater.items():
-        with httpx.Client(base_url=base, timeout=60) as c:
-            c.post("/api/signin", json={"name": name}).raise_for_status()
+        with client.rater(base, name, codes[name]) as c:
             for item in items:
                 r = c.post("/api/answers", json={"experiment": 1, "item": item, "grade": 9})
                 created += r.status_code == 201

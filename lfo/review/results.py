@@ -2,7 +2,9 @@
 
 ``results(store)`` is the single source; ``/results`` renders it, ``/api/results`` returns it,
 ``/results/grades.csv`` and ``/results/answers.csv`` export it, and ``/results/confusion.png``
-draws its which-sentence confusion matrix.
+draws its which-sentence confusion matrix. All of them are the experimenter's: they need the
+token the server printed (``Authorization: Bearer`` or the cookie ``POST /experimenter`` sets).
+CSV cells that a spreadsheet would run as a formula are neutralised (:func:`csv_cell`).
 """
 
 from __future__ import annotations
@@ -11,13 +13,14 @@ import csv
 import io
 from collections import defaultdict
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Depends, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 
 from lfo.core.actions import ACTIONS
 from lfo.evaluate import agreement, metrics
 from lfo.review.store import Store
 from lfo.review.validation import CHOICES
+from lfo.utils.errors import InputError
 
 FORMAT = "lfo.review-results/1"
 ANSWER_COLUMNS = ("answer_id", "experiment", "kind", "rater", "clip_a", "clip_b", "grade", "choice", "comment",
@@ -99,13 +102,26 @@ def _ab(rows: list[dict]) -> list[dict]:
     return out
 
 
+#: Leading characters that make a spreadsheet read a cell as a formula (CWE-1236).
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value) -> object:
+    """A value for a CSV cell: "" for None; text that would start a formula gets a leading ``'``."""
+    if value is None:
+        return ""
+    if isinstance(value, str) and value.startswith(FORMULA_START):
+        return "'" + value
+    return value
+
+
 def answers_csv(store: Store) -> str:
-    """Every answer, one row each (names and comments verbatim, CSV-quoted)."""
+    """Every answer, one row each (names and comments verbatim but for :func:`csv_cell`, CSV-quoted)."""
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(ANSWER_COLUMNS)
     for r in store.answer_rows():
-        w.writerow(["" if r[c] is None else r[c] for c in ANSWER_COLUMNS])
+        w.writerow([csv_cell(r[c]) for c in ANSWER_COLUMNS])
     return buf.getvalue()
 
 
@@ -115,8 +131,7 @@ def grades_csv(summary: dict) -> str:
     w = csv.writer(buf)
     w.writerow(GRADE_COLUMNS)
     for g in summary["grade"]["groups"]:
-        w.writerow(["" if g[c] is None else (round(g[c], 4) if isinstance(g[c], float) else g[c])
-                    for c in GRADE_COLUMNS])
+        w.writerow([csv_cell(round(g[c], 4) if isinstance(g[c], float) else g[c]) for c in GRADE_COLUMNS])
     return buf.getvalue()
 
 
@@ -148,12 +163,22 @@ def confusion_png(summary: dict) -> bytes:
     return buf.getvalue()
 
 
-def router(store: Store, templates) -> APIRouter:
-    """The results routes, bound to ``store``."""
-    r = APIRouter()
+#: The experimenter's pages (where signing in with the token may lead).
+PAGES = ("/results",)
 
-    @r.get("/results", response_class=HTMLResponse)
+
+def router(store: Store, templates, require_experimenter) -> APIRouter:
+    """The results routes, bound to ``store``; each calls ``require_experimenter(request)`` first
+    (it raises Unauthorized), except that ``/results`` then shows the token form instead."""
+    r = APIRouter(dependencies=[Depends(require_experimenter)])
+    page = APIRouter()
+
+    @page.get("/results", response_class=HTMLResponse)
     def results_page(request: Request):
+        try:
+            require_experimenter(request)
+        except InputError:
+            return templates.TemplateResponse(request, "experimenter.html", {}, status_code=401)
         return templates.TemplateResponse(request, "results.html", {"r": results(store), "actions": ACTIONS})
 
     @r.get("/api/results")
@@ -174,4 +199,5 @@ def router(store: Store, templates) -> APIRouter:
     def confusion():
         return Response(confusion_png(results(store)), media_type="image/png")
 
-    return r
+    page.include_router(r)
+    return page

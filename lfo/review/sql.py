@@ -65,6 +65,27 @@ def upsert_rater(db: Connection, name: str, token: str) -> Row:
     return db.execute("SELECT id, name, token FROM raters WHERE name = ?", (name,)).fetchone()
 
 
+def rater_by_name(db: Connection, name: str) -> Row | None:
+    """(id, name, token, code_hash) of the rater called ``name``, or None."""
+    return db.execute("SELECT id, name, token, code_hash FROM raters WHERE name = ?", (name,)).fetchone()
+
+
+def set_rater_code(db: Connection, rater_id: int, code_hash: str) -> None:
+    """Give the rater a (new) access code; the time of the invitation is kept."""
+    db.execute("UPDATE raters SET code_hash = ?, invited = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?",
+               (code_hash, rater_id))
+
+
+def setting(db: Connection, key: str) -> str | None:
+    row = db.execute("SELECT value FROM settings WHERE key = ?", (key,)).fetchone()
+    return None if row is None else str(row[0])
+
+
+def insert_setting(db: Connection, key: str, value: str) -> None:
+    """Store ``value`` under ``key`` unless the key is already set (the first writer wins)."""
+    db.execute("INSERT INTO settings (key, value) VALUES (?, ?) ON CONFLICT(key) DO NOTHING", (key, value))
+
+
 def rater_by_token(db: Connection, token: str) -> Row | None:
     return db.execute("SELECT id, name, token FROM raters WHERE token = ?", (token,)).fetchone()
 

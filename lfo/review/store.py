@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from lfo.core.clips import Clip, load_manifest, valid_clip_id
+from lfo.review import access, sql
 from lfo.review import queue as queues
-from lfo.review import sql
 from lfo.review.db import SCHEMA_VERSION, Database
 from lfo.review.validation import (
     CHOICES,
@@ -103,11 +103,48 @@ class Store(Database):
         super().__init__(path)
 
     # ------------------------------------------------------------------ raters
-    def sign_in(self, name: str) -> Rater:
-        """The rater called ``name`` (created on first sign-in), so a rater can stop and come back."""
+    def add_rater(self, name: str) -> Rater:
+        """The rater called ``name``, created if new, without an access code: the answers of
+        imported grades belong to such raters; they cannot sign in until invited."""
         name = clean_name(name)
         with self.transaction() as db:
             row = sql.upsert_rater(db, name, secrets.token_urlsafe(24))
+        return Rater(row["id"], row["name"], row["token"])
+
+    def invite(self, names: Iterable[str], reissue: bool = False) -> list[tuple[str, str | None]]:
+        """Invite raters: (name, new access code) each, code None where the rater already had one
+        (``reissue=True`` gives them a new one, and the old code stops working).
+
+        Codes are returned once and stored hashed (:mod:`lfo.review.access`); all names are
+        checked before anything is written.
+        """
+        names = [clean_name(n) for n in names]
+        if len(set(names)) != len(names):
+            dup = next(n for n in names if names.count(n) > 1)
+            raise InputError(f"rater {dup!r} is listed twice")
+        out = []
+        with self.transaction() as db:
+            for name in names:
+                row = sql.upsert_rater(db, name, secrets.token_urlsafe(24))
+                had = sql.rater_by_name(db, name)["code_hash"] is not None
+                if had and not reissue:
+                    out.append((name, None))
+                    continue
+                code = access.new_code()
+                sql.set_rater_code(db, row["id"], access.hash_code(code))
+                out.append((name, code))
+        return out
+
+    def sign_in(self, name: Any, code: Any) -> Rater:
+        """The invited rater ``name`` if ``code`` is theirs; Unauthorized otherwise (the same
+        answer, in about the same time, for an unknown name and a wrong code)."""
+        try:
+            name = clean_name(name)
+        except InputError:
+            name = ""
+        row = sql.rater_by_name(self.db, name) if name else None
+        if not access.check_code(code, None if row is None else row["code_hash"]):
+            raise Unauthorized("unknown name or wrong access code")
         return Rater(row["id"], row["name"], row["token"])
 
     def rater(self, token: str | None) -> Rater:
@@ -121,6 +158,16 @@ class Store(Database):
 
     def raters(self) -> list[Rater]:
         return [Rater(r["id"], r["name"], r["token"]) for r in sql.raters(self.db)]
+
+    def secret(self, key: str = "server_secret") -> bytes:
+        """A random secret kept in the database (made on first use), so the CSRF tokens and the
+        experimenter's cookie stay valid across restarts."""
+        value = sql.setting(self.db, key)
+        if value is None:
+            with self.transaction() as db:
+                sql.insert_setting(db, key, secrets.token_hex(32))
+            value = sql.setting(self.db, key)
+        return bytes.fromhex(value)
 
     # ------------------------------------------------------------------ clips
     def add_clips(self, clips: Iterable[Clip]) -> list[str]:
@@ -256,7 +303,7 @@ class Store(Database):
         """By id (int or digits) or name; NotFound otherwise."""
         if isinstance(key, bool):
             row = None
-        elif (isinstance(key, int) and 0 <= key < 2**31) or (isinstance(key, str) and key.isdigit() and len(key) < 10):
+        elif (isinstance(key, int) and 0 <= key < 2**31) or (isinstance(key, str) and re.fullmatch(r"[0-9]{1,9}", key)):
             row = sql.experiment_by_id(self.db, int(key))
         elif isinstance(key, str) and len(key) <= 80:
             row = sql.experiment_by_name(self.db, key)
@@ -363,10 +410,12 @@ class Store(Database):
                     raise InputError(f"wrong_step {k} is not a step of this clip (it has {n})")
                 out["wrong_step"] = k
         elif exp.kind == "which":
-            if choice not in CHOICES:
+            if not isinstance(choice, str) or choice not in CHOICES:
                 raise InputError(f"choice {str(choice)[:40]!r} is not one of {', '.join(CHOICES)}")
             out["choice"] = choice
         else:
+            if not isinstance(choice, str):
+                raise InputError(f"choice must be text (a clip id, left or right), got {type(choice).__name__}")
             shown = (row["clip_b"], row["clip_a"]) if row["swapped"] else (row["clip_a"], row["clip_b"])
             choice = {"left": shown[0], "right": shown[1]}.get(choice, choice)  # the page names sides only
             if choice not in (row["clip_a"], row["clip_b"]):

@@ -41,7 +41,8 @@ def live_server(tmp_path_factory, clips_dir):
     s = Store(db)
     s.ensure_default_experiments(s.add_manifest(clips_dir))
     port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(s), host="127.0.0.1", port=port, log_level="warning",
+    token = "experimenter-token-for-tests"
+    server = uvicorn.Server(uvicorn.Config(create_app(s, experimenter_token=token), host="127.0.0.1", port=port, log_level="warning",
                                            access_log=False))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
@@ -49,6 +50,6 @@ def live_server(tmp_path_factory, clips_dir):
     while not server.started and time.monotonic() < deadline:
         time.sleep(0.02)
     assert server.started, "uvicorn did not start"
-    yield {"url": f"http://127.0.0.1:{port}", "store": s, "port": port, "db": db}
+    yield {"url": f"http://127.0.0.1:{port}", "store": s, "port": port, "db": db, "token": token}
     server.should_exit = True
     thread.join(timeout=10)

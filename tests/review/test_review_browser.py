@@ -1,7 +1,9 @@
 """A rater's session in a real browser (Debian's chromium, headless, via Playwright).
 
-Starts the real ``python -m lfo.review`` command, signs in, plays a clip, grades with the
-keyboard, answers a which-sentence and an A/B, and sees all three on the results page. With
+Starts the real ``python -m lfo.review`` command with an invited rater, follows the sign-in link
+the command printed (name and code in its fragment), plays a clip, grades with the
+keyboard, answers a which-sentence and an A/B, and, with the experimenter's token, sees all
+three on the results page. With
 ``LFO_REVIEW_SCREENSHOTS=DIR`` it also saves a PNG of each page (the README's pictures).
 """
 
@@ -45,7 +47,7 @@ def test_a_rating_session_in_the_browser(tmp_path):
             page.screenshot(path=str(path), full_page=True)
             Image.open(path).convert("RGB").quantize(colors=96).save(path, optimize=True)
 
-    with start_server(db, clips) as server, sync_api.sync_playwright() as p:
+    with start_server(db, clips, raters=["Tess O'Hara"]) as server, sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
         try:
             page = browser.new_page(viewport={"width": 900, "height": 720})
@@ -53,10 +55,15 @@ def test_a_rating_session_in_the_browser(tmp_path):
             page.on("request", lambda r: requested.append(r.url))
             expect = sync_api.expect
 
-            # sign in
-            page.goto(server.url + "/")
-            page.fill("#name", "Tess O'Hara")
+            # sign in: the invitation link fills the form, and its fragment leaves the address bar
+            link = next(line.split("  ")[-1] for line in server.log.read_text().splitlines() if "invited Tess" in line)
+            assert link.startswith(server.url + "/#name=")
+            page.goto(link)
+            expect(page.locator("#name")).to_have_value("Tess O'Hara")
+            expect(page.locator("#code")).to_have_value(server.codes["Tess O'Hara"])
+            assert "#" not in page.url and "code" not in page.url
             snap(page, "signin")
+            page.focus("#code")
             page.keyboard.press("Enter")
             expect(page.locator(".experiments")).to_contain_text("0 / 8")
 
@@ -106,8 +113,12 @@ def test_a_rating_session_in_the_browser(tmp_path):
             page.keyboard.press("ArrowLeft")
             expect(page.locator("#progress")).to_have_text("1 / 4")
 
-            # results: all three experiments show up
+            # results: the experimenter's token first, then all three experiments show up
             page.goto(server.url + "/results")
+            expect(page.locator("#token")).to_be_visible()
+            page.fill("#token", server.token)
+            page.keyboard.press("Enter")
+            page.wait_for_url("**/results")
             expect(page.locator("#grade-results")).to_contain_text("2 grades")
             expect(page.locator("#which-results")).to_contain_text("1 answers on 1 clips")
             expect(page.locator("#ab-results tbody tr")).to_have_count(1)
@@ -120,6 +131,7 @@ def test_a_rating_session_in_the_browser(tmp_path):
             again = browser.new_page()
             again.goto(server.url + "/")
             again.fill("#name", "Tess O'Hara")
+            again.fill("#code", server.codes["Tess O'Hara"].upper().replace("-", " "))  # read out, typed loosely
             again.keyboard.press("Enter")
             expect(again.locator(".experiments")).to_contain_text("2 / 8")
             expect(again.locator(".experiments")).to_contain_text("1 / 4")

@@ -73,7 +73,7 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
     store.ensure_default_experiments(store.add_manifest(tmp_path / "clips"))
     exp = store.experiment("grade")
     for k, name in enumerate(("sim-rater-1", "sim-rater-2")):
-        rater = store.sign_in(name)
+        rater = store.add_rater(name)
         for i, g in enumerate(truth):
             grade = int(np.clip(round(g + rng.integers(-1, 2)), 0, 10))
             store.submit(rater, exp, clip=f"around-{i:03d}-greedy-continuous-v1", grade=grade, comment="simulated",
@@ -101,7 +101,7 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
 
     # the A/B experiment old vs new, same layouts, with playable new clips
     ab = s.experiment("ab-around-v1-vs-v2")
-    queue = s.queue(s.sign_in("next-rater"), ab)
+    queue = s.queue(s.add_rater("next-rater"), ab)
     assert len(queue) == len(demos)
     for q in queue:
         a, b = s.clip(q.clip_a), s.clip(q.clip_b)

@@ -9,7 +9,7 @@ from lfo.pipeline.feedback import demonstration_from_step, feedback_sets
 
 def test_feedback_sets_from_grades_and_wrong_step_marks(store):
     exp = store.experiment("grade")
-    raters = [store.sign_in(n) for n in ("ann", "bob")]
+    raters = [store.add_rater(n) for n in ("ann", "bob")]
     plan = {"around-000-v1": (9, 8), "around-001-v1": (1, 2), "around-000-v2": (5, 6), "closer-000-v1": (0, 0)}
     for r, col in zip(raters, (0, 1)):
         for clip, grades in plan.items():

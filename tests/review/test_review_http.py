@@ -8,19 +8,34 @@ import logging
 import re
 import time
 
-import httpx
 import pytest
 
+from lfo.review import client as review_client
 from lfo.review.app import COOKIE
+
+
+def invite(live, name) -> str:
+    """``name``'s access code (invited now; a new code if they were invited before)."""
+    return live["store"].invite([name], reissue=True)[0][1]
 
 
 @contextlib.contextmanager
 def client(live, name=None):
-    """An HTTP client (signed in as ``name`` if given) that keeps the token cookie."""
-    with httpx.Client(base_url=live["url"], timeout=30) as c:
+    """An HTTP client with this browser's CSRF token (signed in as the invited ``name`` if given)."""
+    with review_client.session(live["url"], timeout=30) as c:
         if name is not None:
-            r = c.post("/api/signin", json={"name": name})
+            r = c.post("/api/signin", json={"name": name, "code": invite(live, name)})
             assert r.status_code == 200 and COOKIE in c.cookies
+        yield c
+
+
+def csrf_of(page: str) -> str:
+    return re.search(r'name="csrf" value="([0-9a-f]+)"', page).group(1)
+
+
+@contextlib.contextmanager
+def experimenter(live):
+    with review_client.experimenter(live["url"], live["token"]) as c:
         yield c
 
 
@@ -28,16 +43,18 @@ def count(live) -> int:
     return live["store"].answer_count()
 
 
-def test_sign_in_with_a_name_sets_a_token_cookie_and_lists_experiments(live_server):
+def test_sign_in_with_name_and_code_sets_a_token_cookie_and_lists_experiments(live_server):
+    code = invite(live_server, "Signer")
     with client(live_server) as c:
         page = c.get("/")
-        assert page.status_code == 200 and 'name="name"' in page.text
-        r = c.post("/signin", data={"name": "Signer"})
+        assert page.status_code == 200 and 'name="name"' in page.text and 'name="code"' in page.text
+        csrf = csrf_of(page.text)
+        r = c.post("/signin", data={"name": "Signer", "code": code, "csrf": csrf})
         assert r.status_code == 303 and c.cookies[COOKIE]
         home = c.get("/").text
         assert "Signer" in home and "Grade" in home and "Which sentence" in home and "A/B" in home
         assert re.search(r">0 / 8<", home) and re.search(r">0 / 4<", home)
-        assert c.post("/signin", data={"name": "   "}).status_code == 422
+        assert c.post("/signin", data={"name": "   ", "code": code, "csrf": csrf}).status_code == 401
 
 
 def test_pages_show_progress_and_hide_what_the_rater_must_not_know(live_server):
@@ -67,12 +84,13 @@ def test_form_answers_advance_the_queue(live_server):
     with client(live_server, "Former") as c:
         page = c.get("/exp/1").text
         item = re.search(r'name="item" value="(\d+)"', page).group(1)
-        r = c.post("/exp/1/answer", data={"item": item, "grade": "9", "comment": "", "wrong_step": "1", "seconds": "3.5"})
+        r = c.post("/exp/1/answer", data={"item": item, "grade": "9", "comment": "", "wrong_step": "1", "seconds": "3.5",
+                                          "csrf": csrf_of(page)})
         assert r.status_code == 303
         page2 = c.get("/exp/1").text
         assert ">1 / 8<" in page2 and f'name="item" value="{item}"' not in page2
         bad = c.post("/exp/1/answer", data={"item": re.search(r'name="item" value="(\d+)"', page2).group(1),
-                                            "grade": "5", "comment": ""})
+                                            "grade": "5", "comment": "", "csrf": csrf_of(page2)})
         assert bad.status_code == 422 and "comment is required" in bad.text and ">1 / 8<" in bad.text
 
 
@@ -110,8 +128,9 @@ def test_bad_choices_and_bodies_are_refused(live_server):
         assert c.post("/api/answers", json=[1, 2]).status_code == 422
         huge = {"experiment": 1, "item": _item(c), "grade": 9, "comment": "x" * 100_000}
         assert c.post("/api/answers", json=huge).status_code == 413
-        assert c.post("/exp/1/answer", data={"item": str(_item(c)), "grade": "11"}).status_code == 422
-        assert c.post("/exp/1/answer", data={"item": str(_item(c)), "grade": "abc"}).status_code == 422
+        csrf = c.headers["X-CSRF-Token"]
+        assert c.post("/exp/1/answer", data={"item": str(_item(c)), "grade": "11", "csrf": csrf}).status_code == 422
+        assert c.post("/exp/1/answer", data={"item": str(_item(c)), "grade": "abc", "csrf": csrf}).status_code == 422
         assert count(live_server) == before
 
 
@@ -119,7 +138,7 @@ def test_a_missing_or_forged_rater_token_is_refused(live_server):
     with client(live_server) as c:
         before = count(live_server)
         assert c.post("/api/answers", json={"experiment": 1, "item": 1, "grade": 9}).status_code == 401
-        assert c.post("/exp/1/answer", data={"item": "1", "grade": "9"}).status_code == 401
+        assert c.post("/exp/1/answer", data={"item": "1", "grade": "9", "csrf": c.headers["X-CSRF-Token"]}).status_code == 401
         c.cookies.set(COOKIE, "forged-token")
         assert c.post("/api/answers", json={"experiment": 1, "item": 1, "grade": 9}).status_code == 401
         assert c.get("/q/1/0").status_code == 401
@@ -153,7 +172,7 @@ def test_paths_outside_the_clip_folder_are_refused(live_server, path):
 
 
 def test_a_clip_is_served_by_id_only_from_its_manifest_folder(live_server, clips_dir):
-    with client(live_server) as c:
+    with experimenter(live_server) as c:
         r = c.get("/clip/around-000-v1")
         assert r.status_code == 200 and r.content == (clips_dir / "around-000-v1.mp4").read_bytes()
         assert c.get("/clip/manifest.json").status_code == 404
@@ -168,6 +187,7 @@ def test_sql_metacharacters_round_trip_verbatim(live_server):
         assert r.status_code == 201
         rows = [row for row in live_server["store"].answer_rows() if row["rater"] == name]
         assert len(rows) == 1 and rows[0]["comment"] == comment
+    with experimenter(live_server) as c:
         csv_text = c.get("/results/answers.csv").text
         assert "Robert'); DROP TABLE raters;--" in csv_text and "DELETE FROM answers; -- 100% \\ ✓" in csv_text
 
@@ -188,6 +208,7 @@ def test_results_json_csv_and_png(live_server):
         q = c.get("/api/experiments/3/queue").json()[0]
         assert q["videos"] == 2 and set(q) == {"item", "position", "videos"}  # no clip ids for raters
         assert c.post("/api/answers", json={"experiment": 3, "item": q["item"], "choice": "right"}).status_code == 201
+    with experimenter(live_server) as c:
         res = c.get("/api/results").json()
         assert res["format"] == "lfo.review-results/1"
         assert res["answers"] == live_server["store"].answer_count()
@@ -203,7 +224,7 @@ def test_results_json_csv_and_png(live_server):
 
 def test_requests_are_logged(live_server, caplog):
     with caplog.at_level(logging.INFO, logger="lfo.review.http"):
-        with client(live_server) as c:
+        with experimenter(live_server) as c:
             c.get("/results")
             c.get("/clip/nope")
         deadline = time.monotonic() + 5  # the line is written once the response has gone out

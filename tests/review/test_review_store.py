@@ -54,19 +54,54 @@ def test_restart_keeps_every_answer(tmp_path, clips_dir):
     path = tmp_path / "r.sqlite"
     s = Store(path)
     exp = s.ensure_default_experiments(s.add_manifest(clips_dir))[0]
-    r = s.sign_in("ann")
+    r = s.add_rater("ann")
     first = s.next_item(r, exp)
     s.submit(r, exp, item=first.item_id, grade=9)
     s.close()
     s2 = Store(path)  # a restart: migrate on open, register the same manifest again
     s2.ensure_default_experiments(s2.add_manifest(clips_dir))
     assert s2.answer_count() == 1
-    assert s2.progress(s2.sign_in("ann"), exp) == (1, 8)
+    assert s2.progress(s2.add_rater("ann"), exp) == (1, 8)
+
+
+def test_invited_raters_sign_in_with_their_code_only(store):
+    (name, code), = store.invite(["Ann"])
+    assert name == "Ann" and code and len(code) == 14
+    row = store.db.execute("SELECT code_hash FROM raters WHERE name = 'Ann'").fetchone()
+    assert row[0].startswith("scrypt$") and code not in row[0]  # stored hashed, never in clear
+    ann = store.sign_in(" Ann ", code)
+    assert store.sign_in("Ann", code.upper().replace("-", " ")) == ann  # typed loosely, still the code
+    assert store.invite(["Ann"]) == [("Ann", None)]  # invited already: no new code, the old one works
+    assert store.sign_in("Ann", code) == ann
+    for bad_name, bad_code in (("Ann", "wrong-code-0000"), ("Ann", ""), ("Ann", None), ("Ann", ["x"]),
+                               ("Nobody", code), ("", code), (None, None), ("Ann", "x" * 10_000)):
+        with pytest.raises(Unauthorized, match="unknown name or wrong access code"):
+            store.sign_in(bad_name, bad_code)
+    imported = store.add_rater("Imported")  # a rater made by an import has no code: cannot sign in
+    with pytest.raises(Unauthorized):
+        store.sign_in("Imported", "")
+    (_, new), = store.invite(["Ann"], reissue=True)
+    assert new != code and store.sign_in("Ann", new) == ann
+    with pytest.raises(Unauthorized):
+        store.sign_in("Ann", code)  # the reissued code replaces the old one
+    (_, later), = store.invite(["Imported"])
+    assert store.sign_in("Imported", later) == imported  # keeps the imported rater's id (and answers)
+    with pytest.raises(InputError, match="listed twice"):
+        store.invite(["Bea", "Bea"])
+    assert "Bea" not in {r.name for r in store.raters()}  # nothing written
+
+
+def test_the_server_secret_is_made_once_and_kept(tmp_path):
+    s = Store(tmp_path / "r.sqlite")
+    key = s.secret()
+    assert len(key) == 32 and s.secret() == key
+    s.close()
+    assert Store(tmp_path / "r.sqlite").secret() == key
 
 
 def test_sign_in_by_name_returns_the_same_rater_and_tokens_are_checked(store):
-    a = store.sign_in("  Ann ")
-    assert store.sign_in("Ann") == a
+    a = store.add_rater("  Ann ")
+    assert store.add_rater("Ann") == a
     assert store.rater(a.token) == a
     with pytest.raises(Unauthorized):
         store.rater(None)
@@ -74,7 +109,7 @@ def test_sign_in_by_name_returns_the_same_rater_and_tokens_are_checked(store):
         store.rater("forged")
     for bad in ("", "   ", "x" * 81, "tab\there", 7):
         with pytest.raises(InputError):
-            store.sign_in(bad)
+            store.add_rater(bad)
 
 
 def test_queues_are_randomised_balanced_and_deterministic(tmp_path, clips_dir):
@@ -82,7 +117,7 @@ def test_queues_are_randomised_balanced_and_deterministic(tmp_path, clips_dir):
     ids = s.add_manifest(clips_dir)
     exp = s.ensure_experiment("half", "grade", ids, per_rater=4)
     ab = s.ensure_experiment("ab", "ab", s.version_pairs(ids))
-    raters = [s.sign_in(f"r{i}") for i in range(4)]
+    raters = [s.add_rater(f"r{i}") for i in range(4)]
     queues = [[q.clip_a for q in s.queue(r, exp)] for r in raters]
     assert all(len(q) == 4 and len(set(q)) == 4 for q in queues)
     counts = Counter(c for q in queues for c in q)
@@ -97,7 +132,7 @@ def test_queues_are_randomised_balanced_and_deterministic(tmp_path, clips_dir):
     s2 = Store(tmp_path / "r2.sqlite", seed=3)
     ids2 = s2.add_manifest(clips_dir)
     exp2 = s2.ensure_experiment("half", "grade", ids2, per_rater=4)
-    assert [[q.clip_a for q in s2.queue(s2.sign_in(f"r{i}"), exp2)] for i in range(4)] == queues
+    assert [[q.clip_a for q in s2.queue(s2.add_rater(f"r{i}"), exp2)] for i in range(4)] == queues
 
 
 def test_version_pairs_are_old_then_new_of_the_same_layout_and_action(store):
@@ -111,7 +146,7 @@ def test_version_pairs_are_old_then_new_of_the_same_layout_and_action(store):
 
 def test_resubmission_is_idempotent_and_the_first_answer_wins(store):
     exp = store.experiment("grade")
-    r = store.sign_in("ann")
+    r = store.add_rater("ann")
     item = store.next_item(r, exp)
     first = store.submit(r, exp, item=item.item_id, grade=9)
     again = store.submit(r, exp, item=item.item_id, grade=1)
@@ -131,7 +166,7 @@ def test_resubmission_is_idempotent_and_the_first_answer_wins(store):
 ])
 def test_bad_grades_are_refused_and_nothing_is_stored(store, fields, error):
     exp = store.experiment("grade")
-    r = store.sign_in("ann")
+    r = store.add_rater("ann")
     item = store.next_item(r, exp)
     with pytest.raises(InputError, match=error):
         store.submit(r, exp, item=item.item_id, **fields)
@@ -139,7 +174,7 @@ def test_bad_grades_are_refused_and_nothing_is_stored(store, fields, error):
 
 
 def test_bad_items_choices_and_clips_are_refused(store):
-    r = store.sign_in("ann")
+    r = store.add_rater("ann")
     grade, which, ab = (store.experiment(n) for n in ("grade", "which", "ab"))
     other = store.next_item(r, which)
     with pytest.raises(NotFound):  # an item of another experiment
@@ -165,7 +200,7 @@ def test_sql_metacharacters_are_stored_verbatim(store):
     name = "Robert'); DROP TABLE answers;-- \"%_\\"
     comment = "it's 50% \"fine\"; DELETE FROM raters WHERE 1=1; -- ünïcode ✓"
     exp = store.experiment("grade")
-    r = store.sign_in(name)
+    r = store.add_rater(name)
     store.submit(r, exp, item=store.next_item(r, exp).item_id, grade=5, comment=comment)
     row = store.answer_rows()[0]
     assert (row["rater"], row["comment"]) == (name, comment)
@@ -200,7 +235,7 @@ def test_queue_ab_from_two_manifests(tmp_path):
     s = Store(tmp_path / "r.sqlite")
     exp = s.queue_ab(old, new)
     assert exp.kind == "ab" and exp.name == "ab-around-v1-vs-v2"
-    r = s.sign_in("ann")
+    r = s.add_rater("ann")
     pairs = {(q.clip_a, q.clip_b) for q in s.queue(r, exp)}
     assert pairs == {("around-000-v1", "around-000-v2"), ("around-001-v1", "around-001-v2")}
     assert s.clip_file("around-000-v2").parent == (tmp_path / "new").resolve()

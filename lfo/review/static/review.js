@@ -21,6 +21,18 @@
     return false;
   }
 
+  // Invitation links carry the name and code (or the experimenter's token) in the fragment, which
+  // the browser never sends to the server: fill the form from it, then drop it from the address bar.
+  var signin = document.getElementById("signin") || document.getElementById("experimenter");
+  if (signin && location.hash.length > 1) {
+    var params = new URLSearchParams(location.hash.slice(1));
+    ["name", "code", "token"].forEach(function (k) {
+      var input = signin.querySelector('input[name="' + k + '"]');
+      if (input && params.get(k)) input.value = params.get(k);
+    });
+    history.replaceState(null, "", location.pathname + location.search);
+  }
+
   // Home page: number keys open an experiment.
   if (!form) {
     document.addEventListener("keydown", function (e) {
