@@ -8,7 +8,6 @@ Captured (frames) and performed (steps) trajectories are both accepted.
 from __future__ import annotations
 
 from lfo.core.demonstration import load_trajectories
-from lfo.models.classifier import ActionClassifier
 from lfo.pipeline.artifacts import model_folder
 from lfo.pipeline.commands import run_task_command, task_action, user_path
 from lfo.utils.cli import emit_json
@@ -21,6 +20,8 @@ def main(cfg) -> int:
     demos = load_trajectories(user_path(cfg.trajectories))
     if not demos:
         raise InputError("no trajectories in the file", user_path(cfg.trajectories))
+    from lfo.models.classifier import ActionClassifier  # torch: imported once the inputs are checked
+
     clf = ActionClassifier.load(model_folder("classifier", task_action(cfg), cfg.get("artifacts"), cfg.get("model")))
     proba = clf.predict_proba(demos)
     preds = [{"index": i, "action": clf.classes[int(p.argmax())],

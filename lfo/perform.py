@@ -17,22 +17,30 @@ from lfo.core.actions import parse_action
 from lfo.core.demonstration import save_trajectories
 from lfo.pipeline.artifacts import artifacts_dir
 from lfo.pipeline.commands import run_command
-from lfo.pipeline.perform import agent_choice, execute_in_physics, layouts_for, load_progress, perform_layouts
+from lfo.pipeline.perform import (
+    agent_choice,
+    execute_in_physics,
+    layouts_for,
+    load_progress,
+    perform_layouts,
+    read_layouts,
+)
 from lfo.utils.errors import InputError
 
 
 def main(cfg) -> int:
     from lfo.utils.seeding import set_threads
 
-    set_threads(cfg.get("threads", 1))
     action = parse_action(cfg.task.action)
     if str(cfg.sim) not in ("2d", "3d"):
         raise InputError(f"sim={cfg.sim}: expected 2d (the 2-D simulator) or 3d (plan in 2-D, execute in MuJoCo)")
     out = Path(str(cfg.out)).expanduser().resolve()
     artifacts = artifacts_dir(cfg.artifacts, cfg.task.name).resolve()
     agent_name, params = agent_choice(cfg)
+    configs = read_layouts(cfg)  # bad layouts are refused before torch or the model is loaded
+    set_threads(cfg.get("threads", 1))
     model = load_progress(action, artifacts, str(cfg.reward))
-    table, layouts = layouts_for(cfg, model)
+    table, layouts = layouts_for(cfg, model, configs)
     demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
                             float(cfg.time_budget) if cfg.time_budget else None,
                             float(cfg.speed) if cfg.speed else None, artifacts / "policies")

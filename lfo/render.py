@@ -22,7 +22,7 @@ from lfo.utils.errors import InputError
 
 def main(cfg) -> int:
     from lfo.core.actions import parse_action
-    from lfo.pipeline.perform import agent_choice, layouts_for, load_progress, perform_layouts
+    from lfo.pipeline.perform import agent_choice, layouts_for, load_progress, perform_layouts, read_layouts
     from lfo.pipeline.render import render_batch
 
     action = parse_action(cfg.task.action)
@@ -36,9 +36,10 @@ def main(cfg) -> int:
             raise InputError(f"{key}={cfg[key]}: expected an even number of pixels >= 16")
     if str(cfg.view) not in ("3d", "topdown") or str(cfg.sim) not in ("3d", "2d"):
         raise InputError(f"view={cfg.view} sim={cfg.sim}: expected view 3d|topdown and sim 3d|2d")
+    configs = read_layouts(cfg)  # bad layouts are refused before the model is loaded
     model = load_progress(action, artifacts, str(cfg.reward))
     version = str(getattr(model, "version", None) or "rules")
-    table, layouts = layouts_for(cfg, model)
+    table, layouts = layouts_for(cfg, model, configs)
     from lfo.sim3d import gl  # noqa: F401  (a bad MUJOCO_GL fails here, before planning)
 
     t0 = time.perf_counter()

@@ -8,17 +8,21 @@ Captured trajectories (frames, no steps) list the value at every frame.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from lfo.core.demonstration import Demonstration, load_trajectories
-from lfo.models.progress import ProgressModel
 from lfo.pipeline.artifacts import model_folder
 from lfo.pipeline.commands import run_task_command, task_action, user_path
 from lfo.utils.cli import emit_json
 from lfo.utils.errors import InputError
 
+if TYPE_CHECKING:
+    from lfo.models.progress import ProgressModel
+
 FORMAT = "lfo.scores/1"
 
 
-def score_demos(model: ProgressModel, demos: list[Demonstration]) -> dict:
+def score_demos(model: "ProgressModel", demos: list[Demonstration]) -> dict:
     """The lfo.scores/1 object for ``demos`` under ``model``."""
     scores = []
     for i, (d, p) in enumerate(zip(demos, model.progress(demos))):
@@ -35,6 +39,8 @@ def main(cfg) -> int:
     demos = load_trajectories(user_path(cfg.trajectories))
     if not demos:
         raise InputError("no trajectories in the file", user_path(cfg.trajectories))
+    from lfo.models.progress import ProgressModel  # torch: imported once the inputs are checked
+
     model = ProgressModel.load(model_folder("progress", action, cfg.get("artifacts"), cfg.get("model")))
     if model.action != action:
         raise InputError(f"the model scores {model.action!r}, not the requested {action!r}")

@@ -8,29 +8,40 @@ also ``fit(model, sim, seconds)`` and keep their average-return ``curve``.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import inspect
 import typing
 from functools import cache
 from typing import Any, Optional
 
-from lfo.agents.actor_critic import ActorCriticAgent
 from lfo.agents.base import Agent
-from lfo.agents.greedy import GreedyAgent
-from lfo.agents.lookahead import LookaheadAgent
-from lfo.agents.reinforce import ReinforceAgent
 from lfo.utils.errors import InputError
 
-#: name -> (class, the arguments the name fixes).
-_CLASSES: dict[str, tuple[type, dict]] = {
-    "greedy_continuous": (GreedyAgent, {"discrete": False}),
-    "greedy_discrete": (GreedyAgent, {"discrete": True}),
-    "lookahead_continuous": (LookaheadAgent, {"discrete": False}),
-    "lookahead_discrete": (LookaheadAgent, {"discrete": True}),
-    "reinforce_continuous": (ReinforceAgent, {"discrete": False}),
-    "reinforce_discrete": (ReinforceAgent, {"discrete": True}),
-    "actor_critic_continuous": (ActorCriticAgent, {"discrete": False}),
-    "actor_critic_discrete": (ActorCriticAgent, {"discrete": True}),
+#: name -> (module, class, the arguments the name fixes). Classes are imported when first asked
+#: for: the policy-gradient agents import torch, which a search agent's run need not pay for.
+_CLASSES: dict[str, tuple[str, str, dict]] = {
+    "greedy_continuous": ("greedy", "GreedyAgent", {"discrete": False}),
+    "greedy_discrete": ("greedy", "GreedyAgent", {"discrete": True}),
+    "lookahead_continuous": ("lookahead", "LookaheadAgent", {"discrete": False}),
+    "lookahead_discrete": ("lookahead", "LookaheadAgent", {"discrete": True}),
+    "reinforce_continuous": ("reinforce", "ReinforceAgent", {"discrete": False}),
+    "reinforce_discrete": ("reinforce", "ReinforceAgent", {"discrete": True}),
+    "actor_critic_continuous": ("actor_critic", "ActorCriticAgent", {"discrete": False}),
+    "actor_critic_discrete": ("actor_critic", "ActorCriticAgent", {"discrete": True}),
 }
+
+
+def _key(name: str) -> str:
+    key = str(name).strip().lower().replace("-", "_")
+    if key not in _CLASSES:
+        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_CLASSES)}")
+    return key
+
+
+def agent_class(name: str) -> tuple[type, dict]:
+    """The class behind an agent name and the arguments the name fixes (imported on first use)."""
+    module, cls, fixed = _CLASSES[_key(name)]
+    return getattr(importlib.import_module(f"lfo.agents.{module}"), cls), fixed
 
 #: The agent a caller gets when it names none (``lfo.train``'s default agent is chosen in
 #: ``tasks/train.yaml``; it is look-ahead continuous there too).
@@ -46,10 +57,7 @@ def names() -> list[str]:
 
 def make(name: str, **kw) -> Agent:
     """Build a registered agent; an unknown name raises InputError listing the known ones."""
-    key = str(name).strip().lower().replace("-", "_")
-    if key not in _CLASSES:
-        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_CLASSES)}")
-    cls, fixed = _CLASSES[key]
+    cls, fixed = agent_class(name)
     try:
         return cls(**fixed, **kw)
     except TypeError as exc:
@@ -74,10 +82,7 @@ def _config_type(hint: Any) -> Any:
 def params_schema(name: str) -> type:
     """A dataclass of the agent's settings: its class's arguments, their types and defaults (the
     one source of them), for Hydra to check ``agent.params`` against."""
-    key = str(name).strip().lower().replace("-", "_")
-    if key not in _CLASSES:
-        raise InputError(f"unknown agent {name!r}; expected one of {', '.join(_CLASSES)}")
-    cls, _ = _CLASSES[key]
+    cls, _ = agent_class(name)
     hints = typing.get_type_hints(cls.__init__)
     fields = []
     for p in inspect.signature(cls.__init__).parameters.values():
@@ -92,4 +97,4 @@ def params_schema(name: str) -> type:
     return dataclasses.make_dataclass(f"{cls.__name__}Params", fields)
 
 
-__all__ = ["Agent", "DEFAULT", "make", "names", "params_schema"]
+__all__ = ["Agent", "DEFAULT", "agent_class", "make", "names", "params_schema"]

@@ -19,7 +19,9 @@ from tqdm import tqdm
 
 from lfo.agents.base import Agent
 from lfo.envs.slide2d_v1 import Slide2DEnv
+from lfo.models.persistence import check_weights
 from lfo.utils import atomic
+from lfo.utils.errors import InputError
 
 
 def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:
@@ -196,9 +198,19 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
     """Load weights saved from :meth:`PolicyAgent.state_dict` into ``agent`` for ``model``."""
     env = agent.make_env(model, sim)
     agent.build(env)
-    sd = torch.load(path, weights_only=True)
-    agent.policy.load_state_dict(sd["policy"])
-    agent.value.load_state_dict(sd["value"])
+    try:
+        sd = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for a truncated or corrupt file
+        text = str(exc).strip()
+        raise InputError(f"unreadable policy: {text.splitlines()[0] if text else type(exc).__name__}", path) from None
+    if not (isinstance(sd, dict) and isinstance(sd.get("policy"), dict) and isinstance(sd.get("value"), dict)):
+        raise InputError("not a saved policy (expected the policy's and value's weights)", path)
+    check_weights(sd, path)
+    try:
+        agent.policy.load_state_dict(sd["policy"])
+        agent.value.load_state_dict(sd["value"])
+    except RuntimeError as exc:
+        raise InputError(f"policy does not fit the agent: {str(exc).splitlines()[0]}", path) from None
     agent._model_id = id(model)
     return agent
 

@@ -30,6 +30,7 @@ from pathlib import Path, PureWindowsPath
 
 import numpy as np
 
+from lfo.core import limits
 from lfo.utils.errors import InputError
 
 SESSION_FILE = "files.param"
@@ -183,6 +184,7 @@ def read_session(path: str | os.PathLike) -> EcatSession:
         length = int(root.get("length", "0"))
     except ValueError:
         raise InputError(f"session length {root.get('length')!r} is not an integer", path) from None
+    _frame_number(length, "session length", path)
     annotations = [_read_annotation(a, i, path) for i, a in enumerate(root.iterfind("annotations/annotation"))]
     dropped = sum(b.dropped for b in blocks.values())
     if dropped:
@@ -200,6 +202,7 @@ def _read_block(obj: ET.Element, name: str, path: Path) -> BlockTrack:
             except ValueError:
                 msg = f"block {name!r}: marker frame {marker.get('frame')!r} is not an integer"
                 raise InputError(msg, path) from None
+            _frame_number(frame, f"block {name!r}: marker frame", path)
             for face in marker.iterfind("face"):
                 frames.append(frame)
                 boxes.append(face.findtext("bounding") or "")
@@ -219,7 +222,8 @@ def _read_block(obj: ET.Element, name: str, path: Path) -> BlockTrack:
                     corners[i] = np.array(boxes[i].replace("∞", "inf").split(","), dtype=float)
                 except ValueError:
                     pass
-    usable = np.isfinite(corners).all(axis=1)
+    with np.errstate(invalid="ignore"):
+        usable = np.isfinite(corners).all(axis=1) & (np.abs(corners) <= limits.MAX_COORD).all(axis=1)
     code_a = _parse_codes(codes)
     order = np.argsort(frames_a[usable], kind="stable")
     return BlockTrack(
@@ -250,6 +254,11 @@ def _read_polygon(obj: ET.Element, path: Path, notes: list[str]) -> list[tuple[i
             values = np.array((marker.text or "").replace("∞", "inf").split(","), dtype=float)
         except ValueError:
             raise InputError(f"table marker frame {marker.get('frame')!r}: expected x,y,z numbers", path) from None
+        _frame_number(frame, "table marker frame", path)
+        with np.errstate(invalid="ignore"):
+            if np.any(np.abs(values[np.isfinite(values)]) > limits.MAX_COORD):
+                raise InputError(f"table marker frame {frame}: a corner beyond {limits.MAX_COORD:g} m "
+                                 f"from the camera (docs/limits.md)", path)
         if values.size % 3:
             raise InputError(f"table marker frame {frame}: {values.size} numbers is not a list of x,y,z corners", path)
         pts = values.reshape(-1, 3)
@@ -267,4 +276,14 @@ def _read_annotation(el: ET.Element, i: int, path: Path) -> Annotation:
         start, end = int(dur.get("startFrame")), int(dur.get("endFrame"))  # type: ignore[union-attr]
     except (AttributeError, TypeError, ValueError):
         raise InputError(f"annotation {el.get('id', i)}: expected <duration startFrame=N endFrame=M>", path) from None
+    for frame in (start, end):
+        _frame_number(frame, f"annotation {el.get('id', i)}: frame", path)
     return Annotation(el.get("id", f"a{i + 1}"), start, end, " ".join((el.findtext("text") or "").split()))
+
+
+def _frame_number(frame: int, what: str, path: Path) -> int:
+    """A frame number (or session length) within ``[0, limits.MAX_SESSION_FRAMES]``, checked before any
+    per-frame array is made: one marker at frame 30,000,000 would otherwise allocate gigabytes."""
+    if not 0 <= frame <= limits.MAX_SESSION_FRAMES:
+        raise InputError(f"{what} {frame} is outside [0, {limits.MAX_SESSION_FRAMES}] (docs/limits.md)", path)
+    return frame

@@ -11,7 +11,6 @@ Arrays of frames have shape ``(T, 2, 3)``: frame, block, (x, y, theta).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -20,6 +19,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from lfo.core import limits
 from lfo.core.actions import parse_action
 from lfo.core.angles import wrap_quarter
 from lfo.core.constants import BLOCK_SIZE, DEFAULT_SPEED, FPS, TABLE_EXTENT
@@ -128,35 +128,39 @@ class Demonstration:
         if action is not None:
             action = parse_action(action)
         start = _poses_array(obj.get("start"), (2, 3), f"{where}.start")
+        fps = limits.number(obj.get("fps", FPS), f"{where}.fps", 1e-3, limits.MAX_FPS)
+        speed = obj.get("speed")
+        if speed is not None:
+            speed = limits.number(speed, f"{where}.speed", limits.MIN_SPEED, limits.MAX_SPEED)
         frames = obj.get("frames")
         if frames is not None:
-            if len(frames) == 0:
+            if not isinstance(frames, list) or len(frames) == 0:
                 raise InputError(f"{where}.frames: empty (a captured demonstration needs at least one frame)")
+            if len(frames) > limits.MAX_TAKE_FRAMES:
+                raise InputError(f"{where}.frames: {len(frames)} frames is over {limits.MAX_TAKE_FRAMES} (docs/limits.md)")
             frames = _poses_array(frames, (None, 2, 3), f"{where}.frames")
+        raw_steps = obj.get("steps") or []
+        if not isinstance(raw_steps, list) or len(raw_steps) > limits.MAX_STEPS:
+            raise InputError(f"{where}.steps: expected a list of at most {limits.MAX_STEPS} steps")
+        moving = limits.number(obj.get("moving", 0), f"{where}.moving", 0, 1, integer=True)
         steps = []
-        for i, s in enumerate(obj.get("steps") or []):
+        for i, s in enumerate(raw_steps):
             if not isinstance(s, dict) or "to" not in s:
                 raise InputError(f"{where}.steps[{i}]: expected {{'object', 'to', 'ok'}}")
             to = _poses_array(s["to"], (3,), f"{where}.steps[{i}].to")
-            obj_i = int(s.get("object", obj.get("moving", 0)))
-            if obj_i not in (0, 1):
-                raise InputError(f"{where}.steps[{i}].object: {obj_i} is not 0 or 1")
+            obj_i = limits.number(s.get("object", moving), f"{where}.steps[{i}].object", 0, 1, integer=True)
             steps.append(Step(obj_i, tuple(to.tolist()), bool(s.get("ok", True)), s.get("progress")))
-        moving = int(obj.get("moving", 0))
-        if moving not in (0, 1):
-            raise InputError(f"{where}.moving: {moving} is not 0 or 1")
-        table = obj.get("table", list(TABLE_EXTENT))
-        if not (isinstance(table, list) and len(table) == 4 and table[0] < table[2] and table[1] < table[3]):
-            raise InputError(f"{where}.table: expected [xmin, ymin, xmax, ymax], got {table!r}")
-        block_size = float(obj.get("block_size", BLOCK_SIZE))
-        if not (0 < block_size < 10):
-            raise InputError(f"{where}.block_size: {block_size} is not a positive size in metres")
+        table = limits.table_extent(obj.get("table", list(TABLE_EXTENT)), f"{where}.table")
+        block_size = limits.number(obj.get("block_size", BLOCK_SIZE), f"{where}.block_size",
+                                   limits.MIN_BLOCK_SIZE, limits.MAX_BLOCK_SIZE)
+        if steps and frames is None:  # the frames the steps interpolate to, counted before any is made
+            take_frames(start, steps, fps, speed or DEFAULT_SPEED, where)
         return cls(
             start=start, action=action, sentence=obj.get("sentence"), block_size=block_size,
-            table=tuple(float(v) for v in table), moving=moving, steps=steps, frames=frames,
-            fps=float(obj.get("fps", FPS)), planner=obj.get("planner"), sim=obj.get("sim"),
+            table=table, moving=moving, steps=steps, frames=frames,
+            fps=fps, planner=obj.get("planner"), sim=obj.get("sim"),
             seconds=obj.get("seconds"), source=obj.get("source"), names=obj.get("names"),
-            speed=obj.get("speed"), extra={k: v for k, v in obj.items() if k not in _KNOWN_KEYS},
+            speed=speed, extra={k: v for k, v in obj.items() if k not in _KNOWN_KEYS},
         )
 
 
@@ -169,6 +173,8 @@ def _poses_array(value: Any, shape: tuple, where: str) -> np.ndarray:
         raise InputError(f"{where}: expected shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{where}: contains NaN or infinite values")
+    if arr.size and np.abs(arr).max() > limits.MAX_COORD:
+        raise InputError(f"{where}: a coordinate beyond {limits.MAX_COORD:g} m (docs/limits.md)")
     return arr
 
 
@@ -195,12 +201,27 @@ def _slides(start, steps: Iterable[Step], fps: float, speed: float):
         poses[step.object, 2] = b[2]
 
 
+def take_frames(start, steps: Iterable[Step], fps: float, speed: float, where: str = "trajectory") -> int:
+    """The frames the steps interpolate to at ``fps`` and ``speed``, counted without making them;
+    InputError if that is over ``limits.MAX_TAKE_FRAMES`` (a tiny file must not ask for huge work)."""
+    total = 1
+    for _, _, _, n in _slides(start, steps, fps, speed):
+        total += n
+        if total > limits.MAX_TAKE_FRAMES:
+            raise InputError(f"{where}: the steps at {fps:g} fps and {speed:g} m/s make over "
+                             f"{limits.MAX_TAKE_FRAMES} frames (docs/limits.md)")
+    return total
+
+
 def interpolate_steps(start, steps: Iterable[Step], fps: float = FPS, speed: float = DEFAULT_SPEED) -> np.ndarray:
     """Frames of a performed demonstration: each accepted step slides straight at ``speed``.
 
     The yaw turns with the slide by the shortest equivalent angle (mod pi/2). Refused steps
-    (``ok`` False) add no frames. The first frame is the start pose.
+    (``ok`` False) add no frames. The first frame is the start pose. The frame count is checked
+    against ``limits.MAX_TAKE_FRAMES`` first (a caller's own speed, e.g. a model's, too).
     """
+    steps = list(steps)
+    take_frames(start, steps, fps, speed)
     out = [np.array(start, dtype=float)]
     for step, poses, b, n in _slides(start, steps, fps, speed):
         if n == 0:
@@ -222,15 +243,10 @@ def load_trajectories(path: str | os.PathLike) -> list[Demonstration]:
     Raises InputError naming the file on a missing file, bad JSON or an invalid entry.
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError("no such file" if not path.exists() else "not a file", path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8-sig"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", path) from None
-    except UnicodeDecodeError:
-        raise InputError("not UTF-8 text", path) from None
+    data = limits.read_json(path)
     items = data if isinstance(data, list) else [data]
+    if len(items) > limits.MAX_TRAJECTORIES:
+        raise InputError(f"{len(items)} trajectories is over {limits.MAX_TRAJECTORIES} (docs/limits.md)", path)
     demos = []
     for i, item in enumerate(items):
         try:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import torch
 
+from lfo.core import limits
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
 
@@ -45,10 +46,7 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
     cfg_path, w_path = folder / CONFIG, folder / WEIGHTS
     if not cfg_path.is_file():
         raise InputError(f"not a model folder (no {CONFIG}; train one with python -m lfo.train stage=models)", folder)
-    try:
-        config = json.loads(cfg_path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"malformed JSON at line {exc.lineno}: {exc.msg}", cfg_path) from None
+    config = limits.read_json(cfg_path)
     fmt = config.get("format") if isinstance(config, dict) else None
     if fmt != expected_format:
         raise InputError(f"model format {fmt!r}, expected {expected_format!r}", cfg_path)
@@ -57,8 +55,24 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
     try:
         state = torch.load(w_path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for corrupt files
-        raise InputError(f"unreadable weights: {str(exc).splitlines()[0]}", w_path) from None
+        raise InputError(f"unreadable weights: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}",
+                         w_path) from None
+    check_weights(state, w_path)
     return state, config
+
+
+def check_weights(state, where: str | os.PathLike) -> None:
+    """Refuse a weights file that is not a mapping of tensors or holds NaN/infinite values (a
+    diverged or corrupted save would otherwise score everything NaN, or fail much later)."""
+    if not isinstance(state, dict) or not state:
+        raise InputError("weights: expected a non-empty mapping of tensors", where)
+    for key, value in state.items():
+        if isinstance(value, dict):
+            check_weights(value, where)
+        elif not isinstance(value, torch.Tensor):
+            raise InputError(f"weights: {key!r} is not a tensor", where)
+        elif value.is_floating_point() and not bool(torch.isfinite(value).all()):
+            raise InputError(f"weights: {key!r} contains NaN or infinite values", where)
 
 
 def load_state_checked(module: torch.nn.Module, state: dict, where: str | os.PathLike) -> None:

@@ -10,7 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from lfo.core.actions import ACTIONS
-from lfo.models.persistence import CONFIG, latest_model_dir
 from lfo.utils.errors import InputError
 
 ROOT = Path("artifacts")
@@ -37,6 +36,8 @@ def model_folder(kind: str, action: str | None, artifacts, model) -> Path:
     else ``artifacts/<action>/<kind>``; for the classifier without an action, the newest
     ``artifacts/*/classifier``. A folder holding ``v*/`` updates resolves to its newest version.
     """
+    from lfo.models.persistence import CONFIG, latest_model_dir  # torch: only once a model is wanted
+
     if model:
         folder = Path(str(model)).expanduser().resolve()
     elif artifacts or action:

@@ -10,6 +10,7 @@ are rewritten to today's keys (:func:`upgrade_overrides`), with a note.
 
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 from typing import Callable, Sequence
@@ -23,6 +24,15 @@ from lfo.utils.errors import InputError
 
 #: Commands whose config has a ``task`` group.
 TASK_COMMANDS = ("train", "perform", "render", "score", "classify", "feedback")
+
+#: Each command's output settings: key -> True for a folder, False for a file. They are checked
+#: writable (:func:`lfo.utils.atomic.check_writable`) before the command starts its work.
+OUTPUTS: dict[str, dict[str, bool]] = {
+    "qsr": {"out": False}, "score": {"out": False}, "classify": {"out": False}, "events": {"out": False},
+    "capture": {"out": False, "plot": True}, "replay": {"out": False}, "synth": {"out": True},
+    "perform": {"out": True}, "render": {"out": True}, "feedback": {"out": True},
+    "review": {"db": False, "codes": False},
+}
 
 
 def _split(arg: str) -> tuple[str, str, str] | None:
@@ -91,9 +101,9 @@ def compose_config(config_name: str, overrides: Sequence[str]) -> DictConfig:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from lfo.pipeline.config import register
+    from lfo.pipeline.schemas import register
 
-    register()
+    register(config_name, overrides)
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
@@ -132,26 +142,67 @@ def explain(exc: BaseException) -> str:
 def run_command(config_name: str, fn: Callable[[DictConfig], int | None], argv: Sequence[str] | None = None) -> int:
     """Compose the config from ``argv`` (default ``sys.argv[1:]``) and run ``fn(cfg)``.
 
-    ``InputError`` (and a missing/unreadable file) become a one-line error and exit 2.
+    ``InputError`` (and a missing/unreadable file) become a one-line error and exit 2; the outputs
+    (:data:`OUTPUTS`) are checked writable before ``fn`` starts. An ``OSError`` that escapes ``fn``
+    (a file it could not read or write) is the last line of defence: one line naming the file,
+    exit 2, never a traceback. SIGTERM is raised as an exception (exit 143) so that the atomic
+    writers' cleanups run and no hidden temporary file is left behind.
     Returns ``fn``'s return value (0 if it returns None) for ``raise SystemExit(...)``.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
         print_help(config_name, [a for a in argv if "=" in a])
         return 0
+    previous = _terminate_as_exception()
     try:
         argv, notes = upgrade_overrides(config_name, argv)
         for note in notes:
             print(f"note: {note}", file=sys.stderr)
         cfg = compose_config(config_name, argv)
+        check_outputs(config_name, cfg)
         result = fn(cfg)
     except InputError as exc:
         fail(str(exc))
     except FileNotFoundError as exc:
         fail(f"{exc.filename}: no such file")
+    except OSError as exc:  # PermissionError, IsADirectoryError, NotADirectoryError, a full disk, ...
+        fail(f"{exc.filename or 'input/output'}: {exc.strerror or exc}")
+    except RecursionError:
+        fail("input nested too deeply")
+    except Terminated:
+        fail("terminated", code=143)
     except KeyboardInterrupt:
         fail("interrupted", code=130)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return int(result or 0)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so ``finally`` and ``except BaseException`` cleanups run."""
+
+
+def _terminate_as_exception():
+    """Install a SIGTERM handler that raises :class:`Terminated`; return the previous handler
+    (None where handlers cannot be installed: not the main thread)."""
+    def handler(signum, frame):
+        raise Terminated(signum)
+
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:
+        return None
+
+
+def check_outputs(config_name: str, cfg) -> None:
+    """Check every output setting of the command (:data:`OUTPUTS`) writable, before any work."""
+    from lfo.utils.atomic import check_writable
+
+    for key, folder in OUTPUTS.get(config_name, {}).items():
+        value = cfg.get(key)
+        if value not in (None, "", "-"):
+            check_writable(str(value), key, folder=folder)
 
 
 def run_task_command(config_name: str, main) -> int:

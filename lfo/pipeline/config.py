@@ -10,13 +10,11 @@ config is composed, before any work starts.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 from typing import Any, List, Optional
 
 from omegaconf import MISSING
 
 from lfo.features.qsr import QSRParams
-from lfo.models.config import ModelConfig
 
 
 @dataclass
@@ -213,49 +211,6 @@ class EventsCommandConfig:
     decoder: Optional[str] = None  # null = the model's own (crf | crf_seq | independent)
 
 
-@cache
-def _train_schema() -> type:
-    """``TrainConfig``, built on first use: its sections are the stages' own configs, whose modules
-    import torch, scipy and the models, so the other commands compose without loading them (a bad
-    input is refused in a fraction of the time and memory; docs/limits.md)."""
-    from lfo.pipeline.stages.agents import AgentsStageConfig
-    from lfo.pipeline.stages.events import EventsConfig
-    from lfo.pipeline.stages.models import GeneralisationConfig
-
-    # the annotations are strings (postponed evaluation): OmegaConf resolves them in this module
-    globals().update(AgentsStageConfig=AgentsStageConfig, EventsConfig=EventsConfig,
-                     GeneralisationConfig=GeneralisationConfig)
-
-    @dataclass
-    class TrainConfig:
-        """``python -m lfo.train``."""
-
-        pipeline: str = "actions"  # actions (capture -> models -> agents for task=<action>) | events (the slot model)
-        task: Optional[TaskConfig] = None  # the action (required by the actions pipeline)
-        model: ModelConfig = field(default_factory=ModelConfig)
-        agent: AgentConfig = MISSING  # the default agent, whose score is the headline (tasks/agent/)
-        agents: AgentsStageConfig = field(default_factory=AgentsStageConfig)  # the agents stage
-        #: the sets beyond the held-out split the models are measured on (cross-session, -recording, -style)
-        generalisation: GeneralisationConfig = field(default_factory=GeneralisationConfig)
-        events: EventsConfig = field(default_factory=EventsConfig)  # the events pipeline (tasks/events/)
-        #: null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
-        data: Optional[str] = None
-        features: str = "qual"  # qual | quant | both | qual_rel | qual_inv (qual measured best on the real captures: docs/models.md)
-        seed: int = 0
-        threads: int = 1  # torch CPU threads (0 = torch's default); small nets run fastest on one
-        stage: str = "all"  # models | agents | all
-        artifacts: Optional[str] = None  # default artifacts/<task>/
-
-    return TrainConfig
-
-
-def __getattr__(name: str):
-    """``lfo.pipeline.config.TrainConfig`` still works (built lazily, see :func:`_train_schema`)."""
-    if name == "TrainConfig":
-        return _train_schema()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 #: Each command's schema, stored as ``<command>_schema`` (its yaml's first default).
 COMMANDS: dict[str, type] = {
     "perform": PerformConfig, "render": RenderConfig, "score": ScoreConfig,
@@ -266,30 +221,3 @@ COMMANDS: dict[str, type] = {
 
 #: Commands whose config has an ``agent`` group (registering the agents' schemas imports torch).
 AGENT_COMMANDS = ("train", "perform", "render", "feedback")
-
-
-def register(config_name: str | None = None) -> None:
-    """Store the schemas in Hydra's ConfigStore (idempotent; called before any config is composed).
-
-    With ``config_name``, only what that command's config needs: the agents' schemas (which import
-    the agents, torch among them) only for the commands that choose an agent, the train schema
-    (the stages, the models) only for ``lfo.train``. ``None`` stores everything.
-    """
-    from hydra.core.config_store import ConfigStore
-
-    cs = ConfigStore.instance()
-    for name, schema in COMMANDS.items():
-        if config_name in (None, name):
-            cs.store(name=f"{name}_schema", node=schema)
-    if config_name in (None, "train"):
-        cs.store(name="train_schema", node=_train_schema())
-        cs.store(group="model", name="lstm_schema", node=ModelConfig)
-        from lfo.pipeline.stages.events import EventsConfig
-
-        cs.store(group="events", name="cv_schema", node=EventsConfig)
-    cs.store(group="task", name="task_schema", node=TaskConfig)
-    if config_name is None or config_name in AGENT_COMMANDS:
-        from lfo import agents
-
-        for name in agents.names():
-            cs.store(group="agent", name=f"{name}_schema", node=AgentConfig(name=name, params=agents.params_schema(name)()))

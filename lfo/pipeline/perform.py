@@ -12,6 +12,7 @@ import numpy as np
 from tqdm import tqdm
 
 from lfo import agents as agent_registry
+from lfo.core import limits
 from lfo.core.layouts import load_configs
 from lfo.evaluate.rules import RuleProgress
 from lfo.sim2d import Sim2D, Table, random_layouts
@@ -70,13 +71,26 @@ def agent_choice(cfg) -> tuple[str, dict]:
     return str(cfg.agent.name), dict(params)
 
 
-def layouts_for(cfg, model) -> tuple[Table, list]:
-    """The table and layouts to perform on: ``configs=FILE``, else ``n`` random ones from ``seed``."""
-    if cfg.configs:
-        cs = load_configs(Path(str(cfg.configs)).expanduser().resolve())
+def read_layouts(cfg):
+    """The ``configs=`` file (an :class:`lfo.core.layouts.ConfigSet`, or None for random layouts),
+    with ``n=`` and ``speed=`` checked against docs/limits.md: called before any model or agent
+    is loaded, so bad layouts are refused in milliseconds."""
+    speed = cfg.get("speed")
+    if speed is not None:
+        limits.number(float(speed), "speed", limits.MIN_SPEED, limits.MAX_SPEED)
+    if cfg.get("configs"):
+        return load_configs(Path(str(cfg.configs)).expanduser().resolve())
+    if not 1 <= int(cfg.n) <= limits.MAX_CONFIGS:
+        raise InputError(f"n={cfg.n}: expected 1 to {limits.MAX_CONFIGS} random layouts (docs/limits.md)")
+    return None
+
+
+def layouts_for(cfg, model, configs=None) -> tuple[Table, list]:
+    """The table and layouts to perform on: ``configs=FILE`` (or its ConfigSet ``configs``, read by
+    :func:`read_layouts`), else ``n`` random ones from ``seed``."""
+    cs = configs if configs is not None else read_layouts(cfg)
+    if cs is not None:
         return Table(cs.table, cs.block_size), cs.configs
-    if int(cfg.n) < 1:
-        raise InputError(f"n={cfg.n}: expected at least one random layout")
     table = Table(block_size=float(getattr(model, "block_size", Table().block_size)))
     return table, random_layouts(int(cfg.n), int(cfg.seed), table)
 

@@ -72,14 +72,10 @@ def main(cfg) -> int:
         raise InputError(f"port={port}: not a TCP port (0..65535)")
     if not float(cfg.body_timeout) > 0:
         raise InputError(f"body_timeout={cfg.body_timeout}: must be a positive number of seconds")
-    db_path = Path(str(cfg.db)).expanduser().resolve()
-    if db_path.is_dir():
-        raise InputError("is a folder; db= names the SQLite file", db_path)
+    db_path = Path(str(cfg.db)).expanduser().resolve()  # db= and codes= are checked writable already
     clips = load_manifest(Path(str(cfg.clips)).expanduser().resolve()) if cfg.clips is not None else None
     names = read_raters(Path(str(cfg.raters)).expanduser().resolve()) if cfg.raters is not None else []
     codes_path = Path(str(cfg.codes)).expanduser().resolve() if cfg.codes is not None else None
-    if codes_path is not None and (codes_path.is_dir() or not os.access(codes_path.parent, os.W_OK)):
-        raise InputError("codes=: cannot write the codes file there", codes_path)
     token = cfg.token or os.environ.get("LFO_REVIEW_TOKEN") or None
     if token is not None and len(str(token)) < 16:
         raise InputError("token=: the experimenter's token must be at least 16 characters")

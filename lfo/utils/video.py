@@ -25,6 +25,7 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: float 
             macro_block_size=2, ffmpeg_params=["-movflags", "+faststart", "-crf", "23"],
             ffmpeg_log_level="error",
         )
+        proc = None
         try:
             for frame in frames:
                 frame = np.asarray(frame, dtype=np.uint8)
@@ -32,9 +33,19 @@ def write_mp4(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: float 
                 if h % 2 or w % 2:
                     frame = frame[: h - h % 2, : w - w % 2]
                 writer.append_data(frame)
+                proc = proc or _encoder(writer)
                 count += 1
         finally:
             writer.close()
+            if proc is not None and proc.poll() is None:  # killed on an interrupt, not waited for:
+                proc.kill()  # wait, or ffmpeg's +faststart pass may write the file again after its removal
+                proc.wait()
         if count == 0:
             raise ValueError(f"{path}: no frames to write")
     return count
+
+
+def _encoder(writer):
+    """The ffmpeg process behind an imageio writer (None if imageio's internals differ)."""
+    frame = getattr(getattr(writer, "_write_gen", None), "gi_frame", None)
+    return frame.f_locals.get("p") if frame is not None else None
