@@ -40,7 +40,7 @@ def _hydra_main(cfg: DictConfig) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Upgrade and validate the overrides up front (bad ones exit 2 with one line), then hand over to Hydra."""
-    from lfo.pipeline.config import register
+    from lfo.pipeline.schemas import register
     from lfo.pipeline.train import check
 
     argv = list(sys.argv[1:] if argv is None else argv)
