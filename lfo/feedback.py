@@ -1,5 +1,8 @@
 """``python -m lfo.feedback task=around db=review.sqlite``: close the loop from human grades.
 
+With ``ratings=FILE`` (``lfo.ratings/1``) the grades come from that file instead, and are learnt
+themselves (:mod:`lfo.pipeline.grades_feedback`); ``render=false`` stops after the new version.
+
 1. Grades from the review database (and, optionally, a CSV imported first): clips whose mean
    grade is above ``positive_above`` (7) become positives, below ``negative_below`` (3)
    negatives; a rater's "went wrong at step k" mark makes the trajectory from step k on a
@@ -31,6 +34,8 @@ def main(cfg) -> int:
     from lfo.review.store import Store
 
     action = parse_action(cfg.task.action)
+    if cfg.ratings is not None:
+        return from_ratings(cfg, action)
     db = Path(str(cfg.db)).expanduser().resolve()
     if not db.is_file():
         raise InputError("no review database here (run `python -m lfo.review clips=DIR db=...` first)", db)
@@ -59,6 +64,31 @@ def main(cfg) -> int:
     print(f"re-performed {res.pairs} layouts -> {res.clips_dir / 'manifest.json'}; A/B experiment "
           f"{res.experiment!r} ({res.pairs} pairs) queued in {db}")
     print(json.dumps({"model": str(res.model_dir), "clips": str(res.clips_dir), "experiment": res.experiment}))
+    return 0
+
+
+def from_ratings(cfg, action: str) -> int:
+    """``ratings=FILE``: a new progress-model version from the file's grades (no database needed)."""
+    from lfo.pipeline.grades_feedback import run_grades_feedback
+    from lfo.pipeline.perform import agent_choice
+
+    artifacts = artifacts_dir(cfg.artifacts, cfg.task.name).resolve()
+    agent_name, params = agent_choice(cfg)
+    res = run_grades_feedback(
+        Path(str(cfg.ratings)).expanduser().resolve(), action, artifacts,
+        data=None if cfg.data is None else str(cfg.data), epochs=int(cfg.epochs), lr=float(cfg.lr),
+        rank_weight=float(cfg.rank_weight), point_weight=float(cfg.point_weight), seed=int(cfg.seed),
+        render=bool(cfg.render), render_options={"agent": agent_name, "params": params, "view": cfg.view or "topdown",
+                                                 "sim": str(cfg.sim), "inset": bool(cfg.inset), "width": int(cfg.width),
+                                                 "height": int(cfg.height), "time_budget": cfg.time_budget})
+    b, a = res.before[action], res.after[action]
+    print(f"feedback {action}: {res.ratings} rated demonstrations -> progress model {res.old_version} updated to "
+          f"{res.new_version} at {res.model_dir} (old kept) in {res.seconds:.0f} s; Spearman with the mean grade on "
+          f"them {b['spearman']:.2f} -> {a['spearman']:.2f} (in-sample; scripts/grades_cv.py cross-validates)")
+    if res.held_before and res.held_after:
+        print("held-out takes (never replayed): " + ", ".join(
+            f"{k} {res.held_before[k]:.2f} -> {res.held_after[k]:.2f}" for k in res.held_before))
+    print(json.dumps({"model": str(res.model_dir), "clips": None if res.clips_dir is None else str(res.clips_dir)}))
     return 0
 
 

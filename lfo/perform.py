@@ -39,7 +39,7 @@ def main(cfg) -> int:
     agent_name, params = agent_choice(cfg)
     configs = read_layouts(cfg)  # bad layouts are refused before torch or the model is loaded
     set_threads(cfg.get("threads", 1))
-    model = load_progress(action, artifacts, str(cfg.reward))
+    model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     table, layouts = layouts_for(cfg, model, configs)
     demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
                             float(cfg.time_budget) if cfg.time_budget else None,

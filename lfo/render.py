@@ -37,7 +37,7 @@ def main(cfg) -> int:
     if str(cfg.view) not in ("3d", "topdown") or str(cfg.sim) not in ("3d", "2d"):
         raise InputError(f"view={cfg.view} sim={cfg.sim}: expected view 3d|topdown and sim 3d|2d")
     configs = read_layouts(cfg)  # bad layouts are refused before the model is loaded
-    model = load_progress(action, artifacts, str(cfg.reward))
+    model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     version = str(getattr(model, "version", None) or "rules")
     table, layouts = layouts_for(cfg, model, configs)
     from lfo.sim3d import gl  # noqa: F401  (a bad MUJOCO_GL fails here, before planning)

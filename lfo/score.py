@@ -41,7 +41,8 @@ def main(cfg) -> int:
         raise InputError("no trajectories in the file", user_path(cfg.trajectories))
     from lfo.models.progress import ProgressModel  # torch: imported once the inputs are checked
 
-    model = ProgressModel.load(model_folder("progress", action, cfg.get("artifacts"), cfg.get("model")))
+    model = ProgressModel.load(model_folder("progress", action, cfg.get("artifacts"), cfg.get("model"),
+                                            cfg.get("version")))
     if model.action != action:
         raise InputError(f"the model scores {model.action!r}, not the requested {action!r}")
     result = score_demos(model, demos)

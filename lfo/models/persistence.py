@@ -119,6 +119,25 @@ def next_version_dir(out_root: str | os.PathLike, current: str | int | None) -> 
     return out_root / tag, tag
 
 
+def version_dir(folder: str | os.PathLike, version: str | None) -> Path:
+    """The model of ``version`` in ``folder`` (the folder's own model or its ``v<N>/``), or the
+    newest one when ``version`` is None; InputError listing the versions there otherwise."""
+    folder = Path(folder)
+    if version is None:
+        return latest_model_dir(folder)
+    tag = str(version) if str(version).startswith("v") else f"v{version}"
+    own = _read_version(folder) if (folder / CONFIG).is_file() else None
+    if own is not None and f"v{version_number(own)}" == tag:
+        return folder
+    if (folder / tag / CONFIG).is_file():
+        return folder / tag
+    have = {f"v{version_number(own)}"} if own is not None else set()
+    if folder.is_dir():
+        have |= {p.name for p in folder.iterdir() if _VERSION.match(p.name) and (p / CONFIG).is_file()}
+    have = sorted(have, key=version_number)
+    raise InputError(f"no model version {tag} (versions here: {', '.join(have) or 'none'})", folder)
+
+
 def latest_model_dir(folder: str | os.PathLike) -> Path:
     """``folder`` itself, or its newest ``v<N>/`` sub-folder holding a model (updates live there)."""
     folder = Path(folder)

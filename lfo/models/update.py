@@ -75,3 +75,37 @@ def update(model_dir: str | os.PathLike, positives: list[Demonstration], negativ
                   "update_epochs": hist["epochs"], "update_loss": hist["train_loss"][-1] if hist["train_loss"] else None}
     model.save(folder)
     return folder
+
+
+def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demonstration], *,
+                          negatives: list[Demonstration] = (), epochs: int = 8, lr: float = 1e-3,
+                          rank_weight: float = 1.0, point_weight: float = 0.0, scale: tuple = (0.0, 10.0),
+                          head_only: bool = False, seed: int = 0, progress_bar: bool = False) -> dict:
+    """Fine-tune ``model`` in place: the pairwise grade objective (:mod:`lfo.models.ranking`) on
+    ``graded`` (:class:`~lfo.models.ranking.Graded`) plus, weighted 1, the ordinary objective on
+    the ``replay`` demonstrations' sequences and on ``negatives`` (e.g. "went wrong at step k"
+    parts, target 0). Returns the training history."""
+    from lfo.models.ranking import PairwiseLoss
+
+    rng = np.random.default_rng(seed)
+    seqs = progress_sequences(list(replay), model.action, rng) if replay else []
+    seqs += rated_sequences([], list(negatives), model.speed)
+    if not seqs:
+        raise InputError("a grade update needs replayed demonstrations (the model's training data) or negatives")
+    featurize(seqs, model.encoder)
+    pairwise = PairwiseLoss(list(graded), model.encoder, model.speed)
+    import torch
+
+    level = torch.tensor([(g.mean - scale[0]) / (scale[1] - scale[0]) for g in graded], dtype=torch.float32)
+
+    def loss(net, batch):
+        out = progress_loss(net, batch) + rank_weight * pairwise(net)
+        return out + point_weight * pairwise.pointwise(net, level) if point_weight else out
+
+    if head_only:
+        for name, prm in model.net.named_parameters():
+            prm.requires_grad_("head" in name)
+    model.net.train()
+    return fit(model.net, seqs, [], loss, TrainingConfig(lr=lr, max_epochs=epochs, patience=epochs + 1,
+                                                         batches_per_epoch=4, batch_size=16), seed, None,
+               desc=f"grades-{model.action}", progress_bar=progress_bar)

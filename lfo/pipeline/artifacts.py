@@ -29,14 +29,15 @@ def artifacts_dir(artifacts: str | None, task: str, *, seed: int | None = None, 
     return ROOT / (f"multirun/{task}-seed{seed}" if multirun else task)
 
 
-def model_folder(kind: str, action: str | None, artifacts, model) -> Path:
+def model_folder(kind: str, action: str | None, artifacts, model, version: str | None = None) -> Path:
     """The folder of the ``kind`` model ("progress" or "classifier") to load.
 
     ``model`` wins; else ``<artifacts>/<kind>`` (or ``artifacts`` itself if it is a model folder);
     else ``artifacts/<action>/<kind>``; for the classifier without an action, the newest
-    ``artifacts/*/classifier``. A folder holding ``v*/`` updates resolves to its newest version.
+    ``artifacts/*/classifier``. A folder holding ``v*/`` updates resolves to its newest version, or
+    to ``version`` (``v1``) when given.
     """
-    from lfo.models.persistence import CONFIG, latest_model_dir  # torch: only once a model is wanted
+    from lfo.models.persistence import CONFIG, version_dir  # torch: only once a model is wanted
 
     if model:
         folder = Path(str(model)).expanduser().resolve()
@@ -52,4 +53,4 @@ def model_folder(kind: str, action: str | None, artifacts, model) -> Path:
     if not folder.exists():
         raise InputError(f"no {kind} model here; train one with python -m lfo.train task=<action> stage=models "
                          f"or pass artifacts=DIR", folder)
-    return latest_model_dir(folder)
+    return version_dir(folder, version)

@@ -50,6 +50,7 @@ class PerformConfig:
     sim: str = "2d"  # 2d, or 3d: plan in 2-D, then slide each step with the hand in MuJoCo
     time_budget: Optional[float] = 5.0  # seconds per demonstration
     speed: Optional[float] = None  # m/s; null = the model's measured speed
+    version: Optional[str] = None  # the progress model version (v1, v2, ...; null = the newest)
 
 
 @dataclass
@@ -73,6 +74,7 @@ class RenderConfig:
     speed: Optional[float] = None  # m/s; null = the model's measured speed
     width: int = 640
     height: int = 480
+    version: Optional[str] = None  # the progress model version (v1, v2, ...; null = the newest)
 
 
 @dataclass
@@ -84,6 +86,7 @@ class ScoreConfig:
     out: Optional[str] = None  # output file for lfo.scores/1; null = print it to stdout
     artifacts: Optional[str] = None  # folder holding progress/ (default artifacts/<action>/; newest v*/ wins)
     model: Optional[str] = None  # a progress model folder to use instead of <artifacts>/progress
+    version: Optional[str] = None  # the progress model version (v1, v2, ...; null = the newest)
 
 
 @dataclass
@@ -172,6 +175,7 @@ class ReviewConfig:
     token: Optional[str] = None  # the experimenter's token for the results (default $LFO_REVIEW_TOKEN, else a random one, printed)
     allowed_hosts: List[str] = field(default_factory=list)  # host names raters use besides 127.0.0.1/localhost (DNS-rebinding guard)
     body_timeout: float = 10.0  # seconds a client has to send a request body
+    ratings: Optional[str] = None  # an lfo.ratings/1 file to import (its grades as named raters' answers; idempotent)
 
 
 @dataclass
@@ -199,6 +203,11 @@ class FeedbackConfig:
     width: int = 640
     height: int = 480
     per_rater: Optional[int] = None  # A/B items per rater (null = all)
+    ratings: Optional[str] = None  # an lfo.ratings/1 file: learn from its grades instead of the review database
+    render: bool = True  # with ratings=: re-perform and render the rated layouts with the new model
+    data: Optional[str] = None  # with ratings=: the captures replayed against forgetting (null = what lfo.train used)
+    rank_weight: float = 1.0  # with ratings=: weight of the pairwise (Bradley-Terry) grade objective
+    point_weight: float = 1.0  # with ratings=: weight of final progress against the mean grade
 
 
 @dataclass

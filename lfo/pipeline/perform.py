@@ -19,8 +19,8 @@ from lfo.sim2d import Sim2D, Table, random_layouts
 from lfo.utils.errors import InputError
 
 
-def load_progress(action: str, artifacts: Path, reward: str = "model"):
-    """The reward: the learned model under ``artifacts/progress`` (newest version) or RuleProgress."""
+def load_progress(action: str, artifacts: Path, reward: str = "model", version: str | None = None):
+    """The reward: the learned model under ``artifacts/progress`` (newest version, or ``version``) or RuleProgress."""
     if reward == "rules":
         return RuleProgress(action)
     if reward != "model":
@@ -29,10 +29,10 @@ def load_progress(action: str, artifacts: Path, reward: str = "model"):
     if not folder.is_dir():
         raise InputError(f"no trained progress model for {action!r} at {folder}; run "
                          f"`python -m lfo.train task={action}` first (or pass reward=rules)")
-    from lfo.models.persistence import latest_model_dir
+    from lfo.models.persistence import version_dir
     from lfo.models.progress import ProgressModel
 
-    model = ProgressModel.load(latest_model_dir(folder))
+    model = ProgressModel.load(version_dir(folder, version))
     if model.action != action:
         raise InputError(f"{folder}: model is for {model.action!r}, not {action!r}")
     return model

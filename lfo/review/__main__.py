@@ -75,18 +75,31 @@ def main(cfg) -> int:
     db_path = Path(str(cfg.db)).expanduser().resolve()  # db= and codes= are checked writable already
     clips = load_manifest(Path(str(cfg.clips)).expanduser().resolve()) if cfg.clips is not None else None
     names = read_raters(Path(str(cfg.raters)).expanduser().resolve()) if cfg.raters is not None else []
+    ratings_path = Path(str(cfg.ratings)).expanduser().resolve() if cfg.ratings is not None else None
+    if ratings_path is not None:
+        from lfo.core.ratings import load_ratings
+
+        ratings = load_ratings(ratings_path)  # the whole file checked before the database is touched
     codes_path = Path(str(cfg.codes)).expanduser().resolve() if cfg.codes is not None else None
     token = cfg.token or os.environ.get("LFO_REVIEW_TOKEN") or None
     if token is not None and len(str(token)) < 16:
         raise InputError("token=: the experimenter's token must be at least 16 characters")
 
+    if clips is None and cfg.serve and not db_path.exists():  # nothing to serve: refuse before making the file
+        raise InputError("no database here yet: give clips=DIR (a folder with manifest.json) to start one", db_path)
     from lfo.review.store import Store
 
     store = Store(db_path, seed=int(cfg.seed))
     if clips is not None:
         ids = store.add_clips(clips)
         store.ensure_default_experiments(ids, per_rater=None if cfg.per_rater is None else int(cfg.per_rater))
-    elif not store.experiments() and cfg.serve:
+    if ratings_path is not None:
+        from lfo.review.imports import import_ratings
+
+        got = import_ratings(store, ratings_path, ratings)
+        print(f"lfo review: imported {got['added']} grades of {got['clips']} demonstrations from {ratings_path.name} "
+              f"({got['already']} already there) as experiment {got['experiment']!r} (results only)", flush=True)
+    if clips is None and not store.experiments(raters=True) and cfg.serve:
         raise InputError("the database has no experiments yet: give clips=DIR (a folder with manifest.json)", db_path)
     host = str(cfg.host)
     shown = "127.0.0.1" if host in ANY_ADDRESS else host

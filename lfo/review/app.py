@@ -140,7 +140,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
         except Unauthorized:
             return page(request, "signin.html", {})
         rows = []
-        for exp in store.experiments():
+        for exp in store.experiments(raters=True):
             done, total = store.progress(rater, exp)
             rows.append({"exp": exp, "done": done, "total": total})
         return page(request, "home.html", {"rater": rater, "rows": rows})
@@ -198,7 +198,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
             rater = current_rater(request)
         except Unauthorized:
             return RedirectResponse("/", status_code=303)
-        exp = store.experiment(exp_id)
+        exp = store.experiment(exp_id, raters=True)
         return render_item(request, rater, exp)
 
     def render_item(request: Request, rater: Rater, exp: Experiment, error: str | None = None,
@@ -224,7 +224,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
                     choice: str = Form(""), comment: str = Form(""), wrong_step: str = Form(""),
                     seconds: str = Form("")):
         rater = current_rater(request)
-        exp = store.experiment(exp_id)
+        exp = store.experiment(exp_id, raters=True)
         try:
             store.submit(rater, exp, item=item, grade=grade or None, choice=choice or None, comment=comment,
                          wrong_step=wrong_step or None, seconds=seconds or None)
@@ -238,7 +238,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
     @app.post("/api/answers")
     def api_answer(request: Request, payload: dict = Body(...)):
         rater = current_rater(request)
-        exp = store.experiment(payload.get("experiment"))
+        exp = store.experiment(payload.get("experiment"), raters=True)
         known = {"experiment", "item", "clip", "grade", "choice", "comment", "wrong_step", "seconds"}
         extra = set(payload) - known
         if extra:
@@ -250,7 +250,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
     def api_experiments(request: Request):
         rater = current_rater(request)
         out = []
-        for exp in store.experiments():
+        for exp in store.experiments(raters=True):
             done, total, nxt = store.status(rater, exp)
             out.append({"id": exp.id, "name": exp.name, "kind": exp.kind, "title": exp.title, "done": done,
                         "total": total, "next_item": None if nxt is None else nxt.item_id})
@@ -259,7 +259,7 @@ def create_app(store: Store, experimenter_token: str | None = None, hosts: Itera
     @app.get("/api/experiments/{exp_id}/queue")
     def api_queue(request: Request, exp_id: int):
         rater = current_rater(request)
-        exp = store.experiment(exp_id)
+        exp = store.experiment(exp_id, raters=True)
         # items and their order only: clip ids would tell the rater the action and model version
         return [{"item": q.item_id, "position": q.position, "videos": len(q.shown)} for q in store.queue(rater, exp)]
 

@@ -95,6 +95,10 @@ MIGRATIONS: tuple[str, ...] = (
     ALTER TABLE raters ADD COLUMN invited TEXT;
     CREATE TABLE settings (key TEXT PRIMARY KEY, value TEXT NOT NULL);
     """,
+    # 4: experiments imported from files (grades people gave elsewhere): kept, never shown to raters.
+    """
+    ALTER TABLE experiments ADD COLUMN imported INTEGER NOT NULL DEFAULT 0 CHECK (imported IN (0, 1));
+    """,
 )
 SCHEMA_VERSION = len(MIGRATIONS)
 

@@ -60,3 +60,43 @@ def import_grades_csv(store, path: str | os.PathLike, experiment: str = "grade")
             added += new is not None
             already += new is None
     return {"added": added, "already": already, "experiment": exp.name}
+
+
+def import_ratings(store, path: str | os.PathLike, ratings=None) -> dict:
+    """Import an ``lfo.ratings/1`` file: each rating a clip (its demonstration, no video) in an
+    *imported* grade experiment ``ratings-<file stem>`` (results only: never queued to raters),
+    each grade the answer of the rater ``<file stem>:<rater>`` (names are per file) with source
+    ``ratings:<file name>``. The file is checked whole first (:func:`lfo.core.ratings.load_ratings`);
+    importing it again adds nothing. Grades are mapped from the file's scale onto 0..10.
+
+    ``ratings``: the file already read (:class:`lfo.core.ratings.Ratings`), to skip reading it again.
+    Returns {"added", "already", "clips", "experiment"}.
+    """
+    import re
+
+    from lfo.core.clips import Clip
+    from lfo.core.ratings import load_ratings
+
+    path = Path(path).resolve()
+    ratings = ratings or load_ratings(path)
+    stem = re.sub(r"[^A-Za-z0-9._-]", "_", path.stem)[:60]
+    lo, hi = ratings.scale
+    clips = [Clip(r.id, str(path.parent), "", r.action, r.sentence or r.demo.sentence or r.action, agent="ratings",
+                  trajectory=r.demo.to_json()) for r in ratings.ratings]
+    for c in clips:
+        if not valid_clip_id(c.id):
+            raise InputError(f"rating id {c.id!r} cannot be a clip id", path)
+    store.add_clips(clips)
+    exp = store.ensure_experiment(f"ratings-{stem}", "grade", [c.id for c in clips], title=f"Imported: {path.name}",
+                                  imported=True)
+    added = already = 0
+    with store.transaction() as db:
+        for r in ratings.ratings:
+            item_id = sql.single_item_id(db, exp.id, r.id)
+            for rater, grade in r.grades:
+                rid = sql.upsert_rater(db, clean_name(f"{stem}:{rater}"), secrets.token_urlsafe(24))["id"]
+                g = 10.0 * (grade - lo) / (hi - lo)
+                new = sql.insert_answer(db, rid, item_id, g, None, "", None, None, f"ratings:{path.name}", None)
+                added += new is not None
+                already += new is None
+    return {"added": added, "already": already, "clips": len(clips), "experiment": exp.name}

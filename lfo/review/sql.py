@@ -136,10 +136,11 @@ def clip_ids_with_trajectory(db: Connection, action: str, model_version: str | N
 
 
 # ------------------------------------------------------------------ experiments and items
-def insert_experiment(db: Connection, name: str, kind: str, title: str, per_rater: int | None) -> None:
+def insert_experiment(db: Connection, name: str, kind: str, title: str, per_rater: int | None,
+                      imported: bool = False) -> None:
     """Create the experiment unless one of that name exists."""
-    db.execute("INSERT INTO experiments (name, kind, title, per_rater) VALUES (?,?,?,?) ON CONFLICT(name) DO NOTHING",
-               (name, kind, title, per_rater))
+    db.execute("INSERT INTO experiments (name, kind, title, per_rater, imported) VALUES (?,?,?,?,?) "
+               "ON CONFLICT(name) DO NOTHING", (name, kind, title, per_rater, int(imported)))
 
 
 def experiment_by_name(db: Connection, name: str) -> Row | None:

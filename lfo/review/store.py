@@ -59,6 +59,7 @@ class Experiment:
     kind: str
     title: str
     per_rater: int | None
+    imported: bool = False  # grades given elsewhere (lfo.ratings/1): results only, never queued to raters
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,7 @@ class Store(Database):
 
     # ------------------------------------------------------------------ experiments
     def ensure_experiment(self, name: str, kind: str, items: Iterable[str | tuple[str, str]],
-                          title: str | None = None, per_rater: int | None = None) -> Experiment:
+                          title: str | None = None, per_rater: int | None = None, imported: bool = False) -> Experiment:
         """Create the experiment if absent, and add any items it lacks (existing answers stay).
 
         ``items`` are clip ids (grade, which) or ``(old clip, new clip)`` pairs (ab).
@@ -232,10 +233,11 @@ class Store(Database):
             raise InputError(f"per_rater must be a positive number of items or null, got {per_rater}")
         title = title or {"grade": "Grade", "which": "Which sentence", "ab": "A/B"}[kind]
         with self.transaction() as db:
-            sql.insert_experiment(db, name, kind, title, per_rater)
+            sql.insert_experiment(db, name, kind, title, per_rater, imported)
             row = sql.experiment_by_name(db, name)
-            if row["kind"] != kind:
-                raise InputError(f"experiment {name!r} exists with kind {row['kind']!r}, not {kind!r}")
+            if row["kind"] != kind or bool(row["imported"]) != imported:
+                raise InputError(f"experiment {name!r} exists as {'an imported ' if row['imported'] else 'a '}"
+                                 f"{row['kind']!r} experiment; choose another name")
             for item in items:
                 a, b = (item, None) if isinstance(item, str) else item
                 if (kind == "ab") != (b is not None):
@@ -296,11 +298,12 @@ class Store(Database):
             name = re.sub(r"[^A-Za-z0-9._-]", "_", name)[:80]
         return self.ensure_experiment(name, "ab", pairs, per_rater=per_rater)
 
-    def experiments(self) -> list[Experiment]:
-        return [_experiment(r) for r in sql.experiments(self.db)]
+    def experiments(self, raters: bool = False) -> list[Experiment]:
+        """Every experiment (``raters=True``: only those raters answer, not the imported ones)."""
+        return [e for e in (_experiment(r) for r in sql.experiments(self.db)) if not (raters and e.imported)]
 
-    def experiment(self, key: int | str) -> Experiment:
-        """By id (int or digits) or name; NotFound otherwise."""
+    def experiment(self, key: int | str, raters: bool = False) -> Experiment:
+        """By id (int or digits) or name; NotFound otherwise (and, with ``raters``, for an imported one)."""
         if isinstance(key, bool):
             row = None
         elif (isinstance(key, int) and 0 <= key < 2**31) or (isinstance(key, str) and re.fullmatch(r"[0-9]{1,9}", key)):
@@ -309,7 +312,7 @@ class Store(Database):
             row = sql.experiment_by_name(self.db, key)
         else:
             row = None
-        if row is None:
+        if row is None or (raters and row["imported"]):
             raise NotFound(f"no experiment {key!r}")
         return _experiment(row)
 
@@ -446,4 +449,4 @@ class Store(Database):
 
 
 def _experiment(row) -> Experiment:
-    return Experiment(row["id"], row["name"], row["kind"], row["title"], row["per_rater"])
+    return Experiment(row["id"], row["name"], row["kind"], row["title"], row["per_rater"], bool(row["imported"]))

@@ -240,10 +240,11 @@ def test_the_command_refuses_bad_arguments_with_one_line(tmp_path, capsys):
     from lfo.review.__main__ import main
 
     for argv, message in ([f"clips={tmp_path / 'nope'}", f"db={tmp_path / 'r.sqlite'}"], "no clips manifest"), \
-                         ([f"db={tmp_path / 'empty.sqlite'}"], "no experiments yet"), \
+                         ([f"db={tmp_path / 'empty.sqlite'}"], "no database here yet"), \
                          (["clips=x", "bogus=1"], "bogus"):
         with pytest.raises(SystemExit) as exc:
             run_command("review", main, argv)
         assert exc.value.code == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and message in err[0], err
+    assert not list(tmp_path.iterdir())  # no database file made for a command that failed its arguments

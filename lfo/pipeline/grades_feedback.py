@@ -1,0 +1,177 @@
+"""Feedback from an ``lfo.ratings/1`` file: people's grades -> a new progress-model version.
+
+``python -m lfo.feedback task=<action> ratings=FILE [render=false]``. The grades themselves are
+learnt (:mod:`lfo.models.ranking`: pairwise on final progress with the raters' disagreement as
+noise, and each demonstration's mean grade as a level), together with the ordinary objective on
+the model's own training captures, replayed so the model does not forget them. The old version
+is never touched; the new one is ``<artifacts>/progress/v<N+1>/`` with ``feedback.json`` beside
+it (the agreement with the grades before and after, on the ratings learnt from; the
+cross-validated figure is ``scripts/grades_cv.py``'s). With ``render=true`` the rated layouts
+are re-performed with the new model and rendered into ``<artifacts>/clips-<new version>/``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from lfo.utils.errors import InputError
+
+#: The grade update's settings (measured by scripts/grades_cv.py; docs/models.md "Human grades").
+EPOCHS, LR, RANK_WEIGHT, POINT_WEIGHT = 8, 1e-3, 1.0, 1.0
+
+
+@dataclass
+class GradesFeedback:
+    old_version: str
+    new_version: str
+    model_dir: Path
+    ratings: int
+    before: dict
+    after: dict
+    seconds: float
+    held_before: dict | None = None
+    held_after: dict | None = None
+    clips_dir: Path | None = None
+
+
+def training_data(artifacts: Path, data: str | None) -> str | None:
+    """What the model was trained on: ``data`` if given, else the ``data`` of the ``config.yaml``
+    that ``lfo.train`` wrote beside the model (null: the embedded default set); a path that is not
+    there is an InputError saying to give ``data=``."""
+    from lfo.pipeline.train import DEFAULT_DATA
+
+    where = "data="
+    if data is None:
+        config = artifacts / "config.yaml"
+        if config.is_file():
+            from omegaconf import OmegaConf
+
+            data, where = OmegaConf.load(config).get("data"), f"{config}: data"
+    if data is None or str(data) in DEFAULT_DATA:
+        return None if data is None else str(data)
+    path = Path(str(data)).expanduser()
+    if not path.exists():
+        raise InputError(f"{where}: the captures {data} to replay against forgetting are not here "
+                         "(run from where lfo.train ran, or give data=PATH)")
+    return str(path.resolve())
+
+
+#: The held-out figures that must not drop (docs/models.md: "not more than 0.02").
+HELD_OUT_KEYS = ("spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed")
+
+
+def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
+    """(replay, held out): the captures the model trained on, and the held-out takes its
+    ``metrics.json`` lists (``split.test_demos``), kept out of the replay so that the held-out
+    figures after the update still measure something the update never saw."""
+    from lfo.evaluate.heldout import demo_id
+
+    metrics = artifacts / "metrics.json"
+    held = set()
+    if metrics.is_file():
+        import json
+
+        held = set((json.loads(metrics.read_text()).get("split") or {}).get("test_demos") or [])
+    return [d for d in demos if demo_id(d) not in held], [d for d in demos if demo_id(d) in held]
+
+
+def held_out_figures(model, test: list) -> dict | None:
+    """The headline held-out figures of ``model`` on ``test`` (None without held-out takes of its action)."""
+    from lfo.evaluate.heldout import progress_metrics
+
+    if not any(d.action == model.action for d in test):
+        return None
+    m = progress_metrics(model, test)
+    return {k: m[k] for k in HELD_OUT_KEYS}
+
+
+def graded(ratings, scale: tuple[float, float] = (0.0, 10.0)) -> list:
+    """:class:`lfo.models.ranking.Graded` of each rating, its grades mapped from ``scale`` onto 0..10
+    (the noise floor of the pairwise targets is in those units)."""
+    from lfo.models.ranking import Graded
+
+    lo, hi = scale
+    return [Graded(r.demo, tuple(10.0 * (g - lo) / (hi - lo) for _, g in r.grades)) for r in ratings]
+
+
+def rows(ratings, progress) -> list[dict]:
+    """The rows :func:`lfo.evaluate.grades.table` takes."""
+    return [{"action": r.action, "progress": float(p), "mean": r.mean, "grades": dict(r.grades)}
+            for r, p in zip(ratings, progress)]
+
+
+def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, data: str | None = None,
+                        epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
+                        point_weight: float = POINT_WEIGHT, seed: int = 0, render: bool = False,
+                        render_options: dict | None = None, progress_bar: bool = True) -> GradesFeedback:
+    """The update (see the module docstring); every input is checked before the model is loaded."""
+    from lfo.core.ratings import load_ratings
+
+    ratings = load_ratings(ratings_path)
+    mine = ratings.of(action)
+    progress_root = artifacts / "progress"
+    if not progress_root.is_dir():
+        raise InputError(f"no progress model at {progress_root}; run `python -m lfo.train task={action}` first")
+    data = training_data(artifacts, data)
+    t0 = time.perf_counter()
+    from lfo.evaluate.grades import table
+    from lfo.models import persistence
+    from lfo.models.progress import ProgressModel
+    from lfo.models.update import fine_tune_with_grades
+    from lfo.pipeline.train import load_demonstrations
+    from lfo.utils.atomic import write_json
+
+    model_dir = persistence.latest_model_dir(progress_root)
+    model = ProgressModel.load(model_dir)
+    replay, test = split_replay(artifacts, load_demonstrations(data, seed)[1].demos)
+    demos = [r.demo for r in mine]
+    before = table(rows(mine, model.final_progress(demos)), seed)
+    held_before = held_out_figures(model, test)
+    hist = fine_tune_with_grades(model, graded(mine, ratings.scale), replay, epochs=epochs, lr=lr,
+                                 rank_weight=rank_weight, point_weight=point_weight, seed=seed,
+                                 progress_bar=progress_bar)
+    after = table(rows(mine, model.final_progress(demos)), seed)
+    held_after = held_out_figures(model, test)
+    folder, tag = persistence.next_version_dir(progress_root, model.version)
+    parent = model.version
+    model.version = tag
+    model.info = {**model.info, "parent": parent, "parent_dir": str(model_dir.resolve()),
+                  "ratings": str(Path(ratings_path).resolve()), "rated": len(mine), "replay": len(replay),
+                  "update_epochs": hist["epochs"],
+                  "update_loss": hist["train_loss"][-1] if hist["train_loss"] else None}
+    model.save(folder)
+    seconds = time.perf_counter() - t0
+    write_json(folder / "feedback.json", {"format": "lfo.grades-feedback/1", "action": model.action,
+                                          "parent": parent, "version": tag, "ratings": len(mine),
+                                          "settings": {"epochs": epochs, "lr": lr, "rank_weight": rank_weight,
+                                                       "point_weight": point_weight, "seed": seed},
+                                          "in_sample": {"before": before, "after": after},
+                                          "held_out": {"takes": len(test), "before": held_before, "after": held_after},
+                                          "seconds": seconds})
+    out = GradesFeedback(str(parent), tag, folder, len(mine), before, after, seconds, held_before, held_after)
+    if render:
+        out.clips_dir = _render(mine, model, artifacts, tag, seed, render_options or {}, progress_bar)
+    return out
+
+
+def _render(ratings, model, artifacts: Path, version: str, seed: int, opts: dict, progress_bar: bool) -> Path:
+    """Re-perform the rated layouts with the new model and render them (what raters would grade next)."""
+    import numpy as np
+
+    from lfo.core.layouts import Layout
+    from lfo.pipeline.perform import perform_layouts
+    from lfo.pipeline.render import render_batch
+    from lfo.sim2d import Table
+
+    demos = [r.demo for r in ratings]
+    table = Table(tuple(demos[0].table), float(demos[0].block_size))
+    layouts = [Layout(np.asarray(d.start, dtype=float), d.moving) for d in demos]
+    performed = perform_layouts(model.action, opts.get("agent", "greedy_continuous"), dict(opts.get("params") or {}),
+                                layouts, table, model, seed, opts.get("time_budget", 5.0), None, None,
+                                progress_bar=progress_bar)
+    out = artifacts / f"clips-{version}"
+    render_batch(model.action, out, performed, model, version, opts.get("view", "topdown"), opts.get("inset", True),
+                 opts.get("sim", "2d"), opts.get("width", 640), opts.get("height", 480), progress_bar=progress_bar)
+    return out

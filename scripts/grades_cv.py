@@ -1,0 +1,135 @@
+#!/usr/bin/env python
+"""Cross-validation of the grade update on an ``lfo.ratings/1`` file: before and after feedback.
+
+``python scripts/grades_cv.py --artifacts DIR [--ratings ../shared/data/human_grades/ratings.json]
+[--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]``
+
+For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
+(shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, version
+``--version``, default the newest) is fine-tuned on the other folds' grades exactly as
+``lfo.feedback ratings=`` does (:func:`lfo.models.update.fine_tune_with_grades`, replaying the
+training captures ``--data``), and the held-out fold's final progress is read before and after.
+The held-out predictions of all folds make one table per seed (per action and pooled: Spearman
+with a bootstrap 95 % interval, Kendall's tau, the success-failure gap, the raters' own
+Spearman); the seeds' tables are averaged. Writes ``<out>/grades_cv.{json,md}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))  # noqa: E402  (run from anywhere, without installing)
+
+ACTIONS = ("closer", "away", "next_to", "past", "around")
+
+
+def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict) -> tuple[list, list, list]:
+    """Rows (before, after) of every rating, each predicted by the fold that held it out, and the
+    change of the held-out takes' figures per fold (what the update made the model forget)."""
+    from lfo.models.progress import ProgressModel
+    from lfo.models.update import fine_tune_with_grades
+    from lfo.pipeline.grades_feedback import graded, held_out_figures, rows
+
+    order = np.random.default_rng(seed).permutation(len(ratings))
+    before, after, drift = [None] * len(ratings), [None] * len(ratings), []
+    base = held_out_figures(ProgressModel.load(model_dir), takes)
+    for k, test in enumerate(np.array_split(order, folds)):
+        train = [ratings[i] for i in order if i not in set(test.tolist())]
+        held = [ratings[i] for i in test]
+        model = ProgressModel.load(model_dir)
+        p0 = model.final_progress([r.demo for r in held])
+        fine_tune_with_grades(model, graded(train), replay, seed=seed * 100 + k, **settings)
+        p1 = model.final_progress([r.demo for r in held])
+        for i, r0, r1 in zip(test, rows(held, p0), rows(held, p1)):
+            before[i], after[i] = r0, r1
+        now = held_out_figures(model, takes)
+        if base and now:
+            drift.append({key: now[key] - base[key] for key in base})
+    return before, after, drift
+
+
+def mean_tables(tables: list[dict]) -> dict:
+    """The seeds' tables averaged figure by figure (intervals too)."""
+    out = {}
+    for name in tables[0]:
+        figs = [t[name] for t in tables]
+        out[name] = {k: (figs[0][k] if k == "n" else
+                         [float(np.mean([f[k][j] for f in figs])) for j in range(2)] if k == "ci95" else
+                         float(np.mean([f[k] for f in figs]))) for k in figs[0]}
+    return out
+
+
+def main(argv: list[str]) -> dict:
+    ap = argparse.ArgumentParser(prog="grades_cv.py", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--artifacts", required=True, help="folder with <action>/progress models (lfo.train's artifacts/)")
+    ap.add_argument("--ratings", default=str(REPO.parent / "shared/data/human_grades/ratings.json"))
+    ap.add_argument("--data", default=str(REPO.parent / "shared/data/ecat"), help="the captures to replay")
+    ap.add_argument("--folds", type=int, default=5)
+    ap.add_argument("--seeds", default="0,1")
+    ap.add_argument("--version", default=None, help="the model version to start from (default: the newest)")
+    ap.add_argument("--actions", default=",".join(ACTIONS))
+    ap.add_argument("--epochs", type=int, default=None)
+    ap.add_argument("--lr", type=float, default=None)
+    ap.add_argument("--rank-weight", type=float, default=None)
+    ap.add_argument("--point-weight", type=float, default=None)
+    ap.add_argument("--out", default="grades_cv")
+    args = ap.parse_args(argv)
+
+    import torch
+
+    from lfo.core.ratings import load_ratings
+    from lfo.evaluate.grades import markdown, table
+    from lfo.models.persistence import version_dir
+    from lfo.pipeline import grades_feedback as gf
+    from lfo.pipeline.train import load_demonstrations
+    from lfo.utils.atomic import write_json, write_text
+
+    torch.set_num_threads(1)
+    settings = {"epochs": args.epochs or gf.EPOCHS, "lr": args.lr or gf.LR,
+                "rank_weight": gf.RANK_WEIGHT if args.rank_weight is None else args.rank_weight,
+                "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight}
+    ratings = load_ratings(args.ratings)
+    captures = load_demonstrations(args.data, 0)[1].demos
+    seeds = [int(s) for s in args.seeds.split(",")]
+    actions = [a.strip() for a in args.actions.split(",")]
+    t0 = time.perf_counter()
+    befores, afters, drifts = [], [], {a: [] for a in actions}
+    for seed in seeds:
+        rb, ra = [], []
+        for action in actions:
+            model_dir = version_dir(Path(args.artifacts) / action / "progress", args.version)
+            replay, takes = gf.split_replay(Path(args.artifacts) / action, captures)
+            b, a, drift = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed, settings)
+            rb += b
+            ra += a
+            drifts[action] += drift
+            print(f"seed {seed} {action}: done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
+        befores.append(table(rb, seed))
+        afters.append(table(ra, seed))
+    result = {"format": "lfo.grades-cv/1", "ratings": str(Path(args.ratings).resolve()), "folds": args.folds,
+              "seeds": seeds, "settings": settings, "before": mean_tables(befores), "after": mean_tables(afters),
+              "per_seed": {"before": befores, "after": afters},
+              "held_out_change": {a: {k: float(np.mean([d[k] for d in ds])) for k in ds[0]} for a, ds in drifts.items() if ds},
+              "seconds": round(time.perf_counter() - t0, 1)}
+    out = Path(args.out)
+    write_json(out / "grades_cv.json", result)
+    md = (f"Grades cross-validated by demonstration ({args.folds} folds x seeds {args.seeds}; settings {settings})\n\n"
+          + markdown(result["before"], "before feedback") + "\n" + markdown(result["after"], "after feedback"))
+    if result["held_out_change"]:
+        md += ("\nChange of the held-out takes' figures after the update (mean over folds; the takes are never "
+               "replayed):\n\n| | " + " | ".join(gf.HELD_OUT_KEYS) + " |\n|---" * (len(gf.HELD_OUT_KEYS) + 1) + "|\n")
+        for a, ch in result["held_out_change"].items():
+            md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" for k in gf.HELD_OUT_KEYS) + " |\n"
+    write_text(out / "grades_cv.md", md)
+    print(md)
+    return result
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
