@@ -76,8 +76,9 @@ def from_ratings(cfg, action: str) -> int:
     agent_name, params = agent_choice(cfg)
     res = run_grades_feedback(
         Path(str(cfg.ratings)).expanduser().resolve(), action, artifacts,
-        data=None if cfg.data is None else str(cfg.data), epochs=int(cfg.epochs), lr=float(cfg.lr),
-        rank_weight=float(cfg.rank_weight), point_weight=float(cfg.point_weight), seed=int(cfg.seed),
+        data=None if cfg.data is None else str(cfg.data), epochs=int(cfg.grade_epochs), lr=float(cfg.lr),
+        rank_weight=float(cfg.rank_weight), point_weight=float(cfg.point_weight), full_at=float(cfg.full_at),
+        seed=int(cfg.seed),
         render=bool(cfg.render), render_options={"agent": agent_name, "params": params, "view": cfg.view or "topdown",
                                                  "sim": str(cfg.sim), "inset": bool(cfg.inset), "width": int(cfg.width),
                                                  "height": int(cfg.height), "time_budget": cfg.time_budget})

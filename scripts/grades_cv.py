@@ -78,6 +78,7 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--rank-weight", type=float, default=None)
     ap.add_argument("--point-weight", type=float, default=None)
+    ap.add_argument("--full-at", type=float, default=None, help="mean grade whose final-progress target is 1")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -93,7 +94,8 @@ def main(argv: list[str]) -> dict:
     torch.set_num_threads(1)
     settings = {"epochs": args.epochs or gf.EPOCHS, "lr": args.lr or gf.LR,
                 "rank_weight": gf.RANK_WEIGHT if args.rank_weight is None else args.rank_weight,
-                "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight}
+                "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight,
+                "full_at": args.full_at or gf.FULL_AT}
     ratings = load_ratings(args.ratings)
     captures = load_demonstrations(args.data, 0)[1].demos
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -123,7 +125,7 @@ def main(argv: list[str]) -> dict:
           + markdown(result["before"], "before feedback") + "\n" + markdown(result["after"], "after feedback"))
     if result["held_out_change"]:
         md += ("\nChange of the held-out takes' figures after the update (mean over folds; the takes are never "
-               "replayed):\n\n| | " + " | ".join(gf.HELD_OUT_KEYS) + " |\n|---" * (len(gf.HELD_OUT_KEYS) + 1) + "|\n")
+               "replayed):\n\n| | " + " | ".join(gf.HELD_OUT_KEYS) + " |\n" + "|---" * (len(gf.HELD_OUT_KEYS) + 1) + "|\n")
         for a, ch in result["held_out_change"].items():
             md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" for k in gf.HELD_OUT_KEYS) + " |\n"
     write_text(out / "grades_cv.md", md)

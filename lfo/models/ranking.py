@@ -30,7 +30,6 @@ from lfo.models.training import make_batch
 
 #: Slope of the model's pairwise probability in progress units (0.1 of progress = 73 %).
 KAPPA = 10.0
-SPACE = "progress"
 #: Grade noise floor (grade units): even two agreeing raters are not certain.
 FLOOR = 1.0
 
@@ -89,12 +88,8 @@ class PairwiseLoss:
     def __call__(self, net) -> torch.Tensor:
         if len(self.i) == 0:
             return torch.zeros(())
-        if SPACE == "logit":
-            f = self.final_logit(net)
-            z = f[self.i] - f[self.j]
-        else:
-            p = self.final_progress(net)
-            z = KAPPA * (p[self.i] - p[self.j])
+        p = self.final_progress(net)  # on progress, not logits: measured better (docs/models.md)
+        z = KAPPA * (p[self.i] - p[self.j])
         return torch.nn.functional.binary_cross_entropy_with_logits(z, self.target)
 
     def pointwise(self, net, level: torch.Tensor) -> torch.Tensor:

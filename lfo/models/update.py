@@ -79,12 +79,13 @@ def update(model_dir: str | os.PathLike, positives: list[Demonstration], negativ
 
 def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demonstration], *,
                           negatives: list[Demonstration] = (), epochs: int = 8, lr: float = 1e-3,
-                          rank_weight: float = 1.0, point_weight: float = 0.0, scale: tuple = (0.0, 10.0),
+                          rank_weight: float = 1.0, point_weight: float = 0.0, full_at: float = 10.0,
                           head_only: bool = False, seed: int = 0, progress_bar: bool = False) -> dict:
     """Fine-tune ``model`` in place: the pairwise grade objective (:mod:`lfo.models.ranking`) on
     ``graded`` (:class:`~lfo.models.ranking.Graded`) plus, weighted 1, the ordinary objective on
     the ``replay`` demonstrations' sequences and on ``negatives`` (e.g. "went wrong at step k"
-    parts, target 0). Returns the training history."""
+    parts, target 0), and, weighted ``point_weight``, final progress against the mean grade
+    (grades on 0..10; ``full_at`` and above = 1). Returns the training history."""
     from lfo.models.ranking import PairwiseLoss
 
     rng = np.random.default_rng(seed)
@@ -96,7 +97,9 @@ def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demon
     pairwise = PairwiseLoss(list(graded), model.encoder, model.speed)
     import torch
 
-    level = torch.tensor([(g.mean - scale[0]) / (scale[1] - scale[0]) for g in graded], dtype=torch.float32)
+    # the level final progress is pulled to: the mean grade (0..10) over ``full_at``, capped at 1, so a
+    # demonstration graded ``full_at`` or more counts as performed in full (as the captures' takes do)
+    level = torch.tensor([min(1.0, g.mean / full_at) for g in graded], dtype=torch.float32)
 
     def loss(net, batch):
         out = progress_loss(net, batch) + rank_weight * pairwise(net)

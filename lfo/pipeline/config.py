@@ -206,8 +206,10 @@ class FeedbackConfig:
     ratings: Optional[str] = None  # an lfo.ratings/1 file: learn from its grades instead of the review database
     render: bool = True  # with ratings=: re-perform and render the rated layouts with the new model
     data: Optional[str] = None  # with ratings=: the captures replayed against forgetting (null = what lfo.train used)
-    rank_weight: float = 1.0  # with ratings=: weight of the pairwise (Bradley-Terry) grade objective
-    point_weight: float = 1.0  # with ratings=: weight of final progress against the mean grade
+    grade_epochs: int = 16  # with ratings=: epochs of the grade update (lfo.pipeline.grades_feedback)
+    rank_weight: float = 0.25  # with ratings=: weight of the pairwise (Bradley-Terry) grade objective
+    point_weight: float = 2.0  # with ratings=: weight of final progress against the mean grade
+    full_at: float = 10.0  # with ratings=: the mean grade (0..10) whose final-progress target is 1
 
 
 @dataclass

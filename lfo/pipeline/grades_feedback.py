@@ -19,7 +19,7 @@ from pathlib import Path
 from lfo.utils.errors import InputError
 
 #: The grade update's settings (measured by scripts/grades_cv.py; docs/models.md "Human grades").
-EPOCHS, LR, RANK_WEIGHT, POINT_WEIGHT = 8, 1e-3, 1.0, 1.0
+EPOCHS, LR, RANK_WEIGHT, POINT_WEIGHT, FULL_AT = 16, 1e-3, 0.25, 2.0, 10.0
 
 
 @dataclass
@@ -104,7 +104,8 @@ def rows(ratings, progress) -> list[dict]:
 
 def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, data: str | None = None,
                         epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
-                        point_weight: float = POINT_WEIGHT, seed: int = 0, render: bool = False,
+                        point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT, seed: int = 0,
+                        render: bool = False,
                         render_options: dict | None = None, progress_bar: bool = True) -> GradesFeedback:
     """The update (see the module docstring); every input is checked before the model is loaded."""
     from lfo.core.ratings import load_ratings
@@ -130,7 +131,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     before = table(rows(mine, model.final_progress(demos)), seed)
     held_before = held_out_figures(model, test)
     hist = fine_tune_with_grades(model, graded(mine, ratings.scale), replay, epochs=epochs, lr=lr,
-                                 rank_weight=rank_weight, point_weight=point_weight, seed=seed,
+                                 rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, seed=seed,
                                  progress_bar=progress_bar)
     after = table(rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
@@ -146,7 +147,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     write_json(folder / "feedback.json", {"format": "lfo.grades-feedback/1", "action": model.action,
                                           "parent": parent, "version": tag, "ratings": len(mine),
                                           "settings": {"epochs": epochs, "lr": lr, "rank_weight": rank_weight,
-                                                       "point_weight": point_weight, "seed": seed},
+                                                       "point_weight": point_weight, "full_at": full_at, "seed": seed},
                                           "in_sample": {"before": before, "after": after},
                                           "held_out": {"takes": len(test), "before": held_before, "after": held_after},
                                           "seconds": seconds})

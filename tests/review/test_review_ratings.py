@@ -93,7 +93,7 @@ def test_feedback_learns_the_grades_into_a_new_version(tmp_path, study):
     old.save(artifacts / "progress")
     old_bytes = {p.name: p.read_bytes() for p in (artifacts / "progress").iterdir()}
     run = subprocess.run([sys.executable, "-m", "lfo.feedback", "task=around", f"ratings={study['path']}",
-                          "render=false", f"artifacts={artifacts}", "epochs=8"],
+                          "render=false", f"artifacts={artifacts}", "grade_epochs=8"],
                          capture_output=True, text=True, cwd=tmp_path, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
     assert "updated to v2" in run.stdout
