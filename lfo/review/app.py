@@ -6,8 +6,9 @@ validates before it writes; a bad value is a 4xx and nothing is stored.
 
 Experiment pages play clips through opaque per-queue URLs (``/q/<queue id>/<k>``) so neither
 the clip id (which names the action and model version) nor the A/B order leaks to the rater;
-``/clip/<id>`` serves a clip by id for the results pages. Both only ever serve a file a
-manifest listed, from that manifest's folder.
+``/clip/<id>`` serves a clip by id to the experimenter only. Both only ever serve a file a
+manifest listed, from that manifest's folder. Who may sign in and see what is
+:mod:`lfo.review.access`; what every request must pass first is :mod:`lfo.review.guard`.
 """
 
 from __future__ import annotations
