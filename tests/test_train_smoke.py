@@ -39,6 +39,7 @@ def test_whole_pipeline_writes_models_report_plots_and_clips(data):
     manifest = json.loads((art / "clips" / "manifest.json").read_text())
     clip = manifest["clips"][0]
     assert manifest["format"] == "lfo.clips/1" and clip["action"] == "closer"
+    assert all(c["diagnostic"] for c in manifest["clips"])  # they draw the progress bar: not for raters
     assert sum(1 for _ in iio.imiter(art / "clips" / clip["file"])) == clip["frames"] > 0
     summary = json.loads((art / "summary.json").read_text())
     assert summary["data"]["demonstrations"] == 15 and "closer" in r.stdout

@@ -24,7 +24,7 @@ FORMAT = "lfo.clips/1"
 CLIP_ID = re.compile(r"^[A-Za-z0-9._-]{1,200}$")
 #: The keys of a manifest entry, in the order they are written.
 ENTRY_KEYS = ("id", "file", "action", "sentence", "layout", "agent", "model_version", "view", "frames", "progress",
-              "evaluator", "trajectory")
+              "evaluator", "trajectory", "diagnostic")
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,9 @@ class Clip:
     progress: float | None = None
     evaluator: float | None = None
     trajectory: dict | None = field(default=None, compare=False)
+    #: the picture shows the model's own opinion (a progress bar and value): for people studying
+    #: the model, never for raters, whose grades it would bias (the review app refuses it)
+    diagnostic: bool = False
 
     @property
     def path(self) -> Path:
@@ -132,7 +135,15 @@ def _parse_clip(entry: Any, folder: Path, where: str, mpath: Path) -> Clip:
         model_version=_opt(entry, "model_version", str, where, mpath), view=_opt(entry, "view", str, where, mpath),
         frames=_opt(entry, "frames", int, where, mpath), progress=_opt(entry, "progress", float, where, mpath),
         evaluator=_opt(entry, "evaluator", float, where, mpath), trajectory=trajectory,
+        diagnostic=_flag(entry, "diagnostic", where, mpath),
     )
+
+
+def _flag(entry: dict, key: str, where: str, mpath: Path) -> bool:
+    value = entry.get(key, False)
+    if not isinstance(value, bool):
+        raise InputError(f"{where}: {key} must be true or false, got {str(value)[:40]!r}", mpath)
+    return value
 
 
 def _safe_relative(file: str) -> bool:

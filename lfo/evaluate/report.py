@@ -87,7 +87,9 @@ def write_figures(report: dict, curves: dict, demos_by_agent: dict, out: Path) -
 
 def write_clips(action: str, demos_by_agent: dict, default_agent: str, clips_default: int, clips_other: int,
                 version: str, out: Path) -> str:
-    """Top-down H.264 clips of the first demonstrations of each agent under ``out/clips`` and their manifest."""
+    """Top-down H.264 clips of the first demonstrations of each agent under ``out/clips`` and their
+    manifest: *diagnostic* clips, with the progress bar, for looking at the model (raters get
+    ``lfo.render``'s clips, which show the scene and the sentence only)."""
     folder = out / "clips"
     clips = []
     for key, (label, demos, per_frame, grades) in demos_by_agent.items():
@@ -99,7 +101,7 @@ def write_clips(action: str, demos_by_agent: dict, default_agent: str, clips_def
             clips.append(Clip(id=cid, folder=str(folder), file=f"{cid}.mp4", action=action, sentence=d.sentence,
                               layout=i, agent=label, model_version=version, view="topdown", frames=frames,
                               progress=round(float(per_frame[i][-1]), 4), evaluator=float(grades[i]),
-                              trajectory=d.to_json()))
+                              trajectory=d.to_json(), diagnostic=True))  # they draw the progress bar
     write_manifest(folder, clips)
     return "clips/manifest.json"
 

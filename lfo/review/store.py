@@ -173,6 +173,11 @@ class Store(Database):
     # ------------------------------------------------------------------ clips
     def add_clips(self, clips: Iterable[Clip]) -> list[str]:
         """Insert or refresh clips (a re-rendered clip keeps its id and answers); return their ids."""
+        clips = list(clips)
+        for c in clips:
+            if c.diagnostic:
+                raise InputError(f"clip {c.id!r} is a diagnostic clip (it shows the model's progress, which would bias "
+                                 "the raters); render clips for raters with python -m lfo.render", c.folder)
         ids = []
         with self.transaction() as db:
             for c in clips:

@@ -262,3 +262,27 @@ def test_csv_import_is_all_or_nothing_and_idempotent(store, tmp_path):
     with pytest.raises(InputError, match="unknown clip"):
         import_grades_csv(store, unknown)
     assert store.answer_count() == 3
+
+
+def test_diagnostic_clips_that_show_the_models_progress_are_refused(tmp_path, clips_dir):
+    import json
+
+    from lfo.core.clips import load_manifest
+
+    manifest = json.loads((clips_dir / "manifest.json").read_text())
+    folder = tmp_path / "diag"
+    folder.mkdir()
+    for c in manifest["clips"][:2]:
+        (folder / c["file"]).write_bytes((clips_dir / c["file"]).read_bytes())
+    manifest["clips"] = manifest["clips"][:2]
+    manifest["clips"][1]["diagnostic"] = True
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    assert [c.diagnostic for c in load_manifest(folder)] == [False, True]
+    s = Store(tmp_path / "r.sqlite")
+    with pytest.raises(InputError, match="diagnostic clip"):
+        s.add_manifest(folder)
+    assert s.clips() == []  # all or nothing: the plain clip is not registered either
+    manifest["clips"][1]["diagnostic"] = "yes"
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(InputError, match="diagnostic must be true or false"):
+        load_manifest(folder)
