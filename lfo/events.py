@@ -15,7 +15,6 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from lfo.capture.ecat_learning import SLOTS, read_sessions
-from lfo.models.events import EventModel, make_windows
 from lfo.pipeline.commands import run_command
 from lfo.utils.atomic import write_json
 from lfo.utils.errors import InputError
@@ -26,10 +25,12 @@ def _resolve(p: str) -> Path:
     return path if path.is_absolute() else Path.cwd() / path
 
 
-def predict_path(path: str | Path, model: EventModel, decoder: str | None = None) -> list[dict]:
+def predict_path(path: str | Path, model, decoder: str | None = None) -> list[dict]:
     """Predictions for every labelled window under ``path`` (file or folder)."""
     sessions = [s for s in read_sessions(path) if s.events]
     hp = model.hp
+    from lfo.models.events import make_windows  # torch: once the inputs are checked
+
     w = make_windows(sessions, model.feature_set, hp.context, hp.steps, session_steps=hp.session_steps)
     pred = model.predict(w, decoder)
     return [{"file": w.file[i], "session": w.name[i], "start": int(w.start[i]), "end": int(w.end[i]),
@@ -40,6 +41,8 @@ def main(cfg: DictConfig) -> int:
     """Load the model, predict, write (or print) the JSON list."""
     if cfg.get("path") in (None, ""):
         raise InputError("path=DIR_OR_FILE is required (ecat_learning XML file or folder)")
+    from lfo.models.events import EventModel  # torch: once the inputs are checked
+
     model = EventModel.load(_resolve(cfg.artifacts) / "model")
     rows = predict_path(_resolve(cfg.path), model, cfg.get("decoder"))
     if cfg.get("out"):

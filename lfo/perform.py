@@ -38,6 +38,11 @@ def main(cfg) -> int:
     artifacts = artifacts_dir(cfg.artifacts, cfg.task.name).resolve()
     agent_name, params = agent_choice(cfg)
     configs = read_layouts(cfg)  # bad layouts are refused before torch or the model is loaded
+    saved = artifacts / "policies" / f"{agent_name}.pt"
+    if saved.is_file():  # and a damaged saved policy too
+        from lfo.utils.weights_file import check_weights_file
+
+        check_weights_file(saved)
     set_threads(cfg.get("threads", 1))
     model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     table, layouts = layouts_for(cfg, model, configs)

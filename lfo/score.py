@@ -39,10 +39,10 @@ def main(cfg) -> int:
     demos = load_trajectories(user_path(cfg.trajectories))
     if not demos:
         raise InputError("no trajectories in the file", user_path(cfg.trajectories))
-    from lfo.models.progress import ProgressModel  # torch: imported once the inputs are checked
+    folder = model_folder("progress", action, cfg.get("artifacts"), cfg.get("model"), cfg.get("version"))
+    from lfo.models.progress import ProgressModel  # torch: imported once the inputs (weights too) are checked
 
-    model = ProgressModel.load(model_folder("progress", action, cfg.get("artifacts"), cfg.get("model"),
-                                            cfg.get("version")))
+    model = ProgressModel.load(folder)
     if model.action != action:
         raise InputError(f"the model scores {model.action!r}, not the requested {action!r}")
     result = score_demos(model, demos)

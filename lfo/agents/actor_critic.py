@@ -12,7 +12,6 @@ zero only on termination. (The original's continuous actor-critic used V(s) wher
 from __future__ import annotations
 
 import numpy as np
-import torch
 
 from lfo.agents.policy import PolicyAgent
 
@@ -23,6 +22,8 @@ class ActorCriticAgent(PolicyAgent):
     kind = "actor-critic"
 
     def loss(self, episodes):
+        import torch
+
         def cat(key):
             return [x for tr in episodes for x in tr[key]]
 

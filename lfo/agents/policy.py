@@ -1,4 +1,8 @@
-"""What the policy-gradient agents share: small torch MLPs, the env they train in, acting.
+"""What the policy-gradient agents share: the env they train in, training, acting, their files.
+
+torch (and the networks, :mod:`lfo.agents.policy_nets`) is imported inside the methods that use
+it: naming a policy agent (``agent=reinforce_continuous``) must not cost a torch import before
+the command has checked its inputs (docs/limits.md).
 
 The policies act in ``lfo/Slide2D-v1`` exactly as any user's agent would (continuous Box or
 discrete grid actions) and take its reward (the progress gain). After training, ``perform``
@@ -7,61 +11,21 @@ runs the policy's most likely action each step.
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 from gymnasium.wrappers import TimeLimit
-from torch import nn
 from tqdm import tqdm
+
+if TYPE_CHECKING:
+    import torch
 
 from lfo.agents.base import Agent
 from lfo.envs.slide2d_v1 import Slide2DEnv
-from lfo.models.persistence import check_weights
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
-
-
-def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:
-    """Two tanh hidden layers; a small last layer so the policy starts near uniform."""
-    net = nn.Sequential(nn.Linear(n_in, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh(),
-                        nn.Linear(hidden, n_out))
-    with torch.no_grad():
-        net[-1].weight.mul_(0.01)
-        net[-1].bias.zero_()
-    return net
-
-
-class GaussianPolicy(nn.Module):
-    """Mean ``tanh(mlp(obs))`` in [-1, 1]^3, a learned state-independent log std."""
-
-    def __init__(self, n_obs: int, n_act: int, hidden: int = 64, log_std: float = math.log(0.4)):
-        super().__init__()
-        self.mu = mlp(n_obs, n_act, hidden)
-        self.log_std = nn.Parameter(torch.full((n_act,), log_std))
-
-    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
-        return torch.distributions.Independent(torch.distributions.Normal(torch.tanh(self.mu(obs)),
-                                                                          self.log_std.exp()), 1)
-
-    def mode(self, obs: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.mu(obs))
-
-
-class CategoricalPolicy(nn.Module):
-    """Logits over the discrete grid cells."""
-
-    def __init__(self, n_obs: int, n_act: int, hidden: int = 64):
-        super().__init__()
-        self.logits = mlp(n_obs, n_act, hidden)
-
-    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
-        return torch.distributions.Categorical(logits=self.logits(obs))
-
-    def mode(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.logits(obs).argmax(-1)
 
 
 class PolicyAgent(Agent):
@@ -100,6 +64,10 @@ class PolicyAgent(Agent):
         return TimeLimit(env, max_episode_steps=self.max_moves)
 
     def build(self, env) -> None:
+        import torch
+
+        from lfo.agents.policy_nets import CategoricalPolicy, GaussianPolicy, mlp
+
         torch.manual_seed(self.seed)
         n_obs = env.observation_space.shape[0]
         if self.discrete:
@@ -111,6 +79,8 @@ class PolicyAgent(Agent):
     def fit(self, model, sim, seconds: float | None = None, max_episodes: int | None = None,
             progress_bar: bool = False) -> list[dict]:
         """Train on the env with ``model``'s reward for ``seconds``; return the average-return curve."""
+        import torch
+
         torch.set_num_threads(1)
         env = self.make_env(model, sim)
         self.build(env)
@@ -122,6 +92,8 @@ class PolicyAgent(Agent):
     def train(self, env, seconds: float, max_episodes: int | None, progress_bar: bool) -> list[dict]:
         """Updates of ``batch`` sampled episodes each, one Adam step on :meth:`loss` per update,
         until ``seconds`` (or ``max_episodes``); returns the average-return curve."""
+        import torch
+
         opt = torch.optim.Adam([*self.policy.parameters(), *self.value.parameters()], lr=self.lr)
         curve, episodes, t0 = [], 0, time.perf_counter()
         bar = tqdm(total=round(seconds), desc=self.name, unit="s", disable=not progress_bar, leave=False)
@@ -147,6 +119,8 @@ class PolicyAgent(Agent):
 
     def act(self, obs: np.ndarray, sample: bool = True):
         """One action (and its log-probability tensor when sampling)."""
+        import torch
+
         o = torch.as_tensor(obs, dtype=torch.float32)
         if not sample:
             with torch.no_grad():
@@ -196,6 +170,10 @@ def rollout(agent: PolicyAgent, env, seed: int):
 
 def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
     """Load weights saved from :meth:`PolicyAgent.state_dict` into ``agent`` for ``model``."""
+    import torch
+
+    from lfo.models.persistence import check_weights
+
     env = agent.make_env(model, sim)
     agent.build(env)
     try:
@@ -217,6 +195,8 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
 
 def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
     """``folder/<name>.pt`` (the policy's and value's state dicts) beside ``<name>.json`` (its shape), atomically."""
+    import torch
+
     folder.mkdir(parents=True, exist_ok=True)
     with atomic.atomic_path(folder / f"{name}.pt") as tmp:
         torch.save(agent.state_dict(), tmp)

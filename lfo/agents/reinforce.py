@@ -15,7 +15,6 @@ in the noise of the moves after it (measured on "closer": flat curves at 0.99, r
 from __future__ import annotations
 
 import numpy as np
-import torch
 
 from lfo.agents.policy import PolicyAgent
 
@@ -27,6 +26,8 @@ class ReinforceAgent(PolicyAgent):
     default_gamma = 0.5
 
     def loss(self, episodes):
+        import torch
+
         obs, logps, returns = [], [], []
         for tr in episodes:
             g, rtg = 0.0, []

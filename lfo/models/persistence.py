@@ -17,12 +17,14 @@ import json
 import os
 import re
 from pathlib import Path
-
-import torch
+from typing import TYPE_CHECKING
 
 from lfo.core import limits
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
+
+if TYPE_CHECKING:
+    import torch
 
 WEIGHTS = "model.pt"
 CONFIG = "model.json"
@@ -31,6 +33,8 @@ _VERSION = re.compile(r"^v(\d+)$")
 
 def save_model(folder: str | os.PathLike, state_dict: dict, config: dict) -> Path:
     """Write ``state_dict`` and ``config`` into ``folder`` atomically; return the folder."""
+    import torch
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
@@ -52,6 +56,11 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
         raise InputError(f"model format {fmt!r}, expected {expected_format!r}", cfg_path)
     if not w_path.is_file():
         raise InputError(f"model weights {WEIGHTS} missing beside {CONFIG}", folder)
+    from lfo.utils.weights_file import check_weights_file
+
+    check_weights_file(w_path)  # without torch: a bad file is refused before the import
+    import torch
+
     try:
         state = torch.load(w_path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for corrupt files
@@ -64,6 +73,8 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
 def check_weights(state, where: str | os.PathLike) -> None:
     """Refuse a weights file that is not a mapping of tensors or holds NaN/infinite values (a
     diverged or corrupted save would otherwise score everything NaN, or fail much later)."""
+    import torch
+
     if not isinstance(state, dict) or not state:
         raise InputError("weights: expected a non-empty mapping of tensors", where)
     for key, value in state.items():

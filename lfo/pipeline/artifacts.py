@@ -53,4 +53,9 @@ def model_folder(kind: str, action: str | None, artifacts, model, version: str |
     if not folder.exists():
         raise InputError(f"no {kind} model here; train one with python -m lfo.train task=<action> stage=models "
                          f"or pass artifacts=DIR", folder)
-    return version_dir(folder, version)
+    found = version_dir(folder, version)
+    from lfo.utils.weights_file import check_weights_file  # a bad model.pt refused before torch loads
+
+    if (found / "model.pt").is_file():
+        check_weights_file(found / "model.pt")
+    return found

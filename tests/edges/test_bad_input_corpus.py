@@ -259,7 +259,7 @@ EXPECT = {
     'qsr "block_size": "big"': r"block_size: expected a number, got 'big'",
     "perform n=abc": r"n=abc", "perform speed=fast": r"speed=fast", "render n=abc": r"n=abc", "synth n=abc": r"n=abc",
     "score 0-byte model.pt": r"model\.pt: unreadable weights", "score NaN model.pt": r"NaN",
-    "perform truncated policy": r"unreadable policy", "capture table at 1e308": r"beyond 100 m",
+    "perform truncated policy": r"reinforce_continuous\.pt: unreadable weights", "capture table at 1e308": r"beyond 100 m",
     "qsr table 1e308": r"table: -1e\+308 is outside", "perform overlapping blocks": r"the blocks overlap",
     "perform block 5 m off the table": r"off the table", "perform block_size 100": r"block_size: 100 is outside",
     "perform block_size 0": r"block_size: 0 is outside", "render overlapping blocks": r"the blocks overlap",
