@@ -59,11 +59,34 @@ def _grade(rows: list[dict]) -> dict:
             per_action[action] = {
                 "progress": agreement.correlation([meta[clips[i]]["progress"] for i in idx], [mean[i] for i in idx]),
                 "evaluator": agreement.correlation([meta[clips[i]]["evaluator"] for i in idx], [mean[i] for i in idx])}
-    return {"n": len(grades), "groups": agreement.grade_summary(grades),
+    return {"n": len(grades), "groups": agreement.grade_summary(grades), "versus": _versus(clips, meta, mean),
             "disparity": agreement.rater_disparity(by_clip),
             "inter_rater_spearman": agreement.inter_rater_spearman(by_clip),
             "correlation": correlation, "correlation_per_action": per_action,
             "wrong_step_marks": sum(r["wrong_step"] is not None for r in grades)}
+
+
+def _versus(clips: list[str], meta: dict, mean: list[float]) -> list[dict]:
+    """Per action and model version: each clip's final progress against its mean grade, with
+    Spearman (bootstrap 95 % interval) and Kendall's tau (:mod:`lfo.evaluate.grades`)."""
+    from lfo.evaluate.grades import agreement as rank_agreement
+
+    groups: dict[tuple, list[tuple[float, float]]] = defaultdict(list)
+    for c, m in zip(clips, mean):
+        if meta[c]["progress"] is not None:
+            groups[(meta[c]["action"], meta[c]["model_version"])].append((float(meta[c]["progress"]), float(m)))
+    out = []
+    for (action, version), pts in sorted(groups.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
+        fig = rank_agreement([p for p, _ in pts], [g for _, g in pts])
+        out.append({"action": action, "model_version": version, "progress": [p for p, _ in pts],
+                    "mean_grade": [g for _, g in pts], "n": fig["n"], "spearman": _finite(fig["spearman"]),
+                    "ci95": [_finite(v) for v in fig["ci95"]], "kendall": _finite(fig["kendall"])})
+    return out
+
+
+def _finite(v: float) -> float | None:
+    """JSON has no NaN: an undefined figure (too few clips, a constant side) is null."""
+    return None if v is None or v != v or v in (float("inf"), float("-inf")) else float(v)
 
 
 def _which(rows: list[dict]) -> dict:
@@ -167,6 +190,38 @@ def confusion_png(summary: dict) -> bytes:
 PAGES = ("/results",)
 
 
+def versus_png(summary: dict) -> bytes:
+    """Final progress against mean grade, one panel per action, a colour per model version, with
+    Spearman and its 95 % interval in each legend entry."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    groups = summary["grade"]["versus"]
+    actions = sorted({g["action"] for g in groups}) or ["(no graded clips with progress)"]
+    fig = Figure(figsize=(3.2 * len(actions), 3.2), dpi=90)
+    axes = fig.subplots(1, len(actions), squeeze=False)[0]
+    for ax, action in zip(axes, actions):
+        for g in (g for g in groups if g["action"] == action):
+            rho, (lo, hi) = g["spearman"], g["ci95"]
+            label = f"{g['model_version'] or '–'}: n {g['n']}"
+            if rho is not None:
+                label += f", ρ {rho:.2f}" + (f" ({lo:.2f}–{hi:.2f})" if lo is not None else "")
+            ax.scatter(g["mean_grade"], g["progress"], s=18, alpha=0.8, label=label)
+        ax.set_xlim(-0.5, 10.5)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel("mean grade")
+        ax.set_title(action)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="lower right")
+    axes[0].set_ylabel("final progress")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
+
+
 def router(store: Store, templates, require_experimenter) -> APIRouter:
     """The results routes, bound to ``store``; each calls ``require_experimenter(request)`` first
     (it raises Unauthorized), except that ``/results`` then shows the token form instead."""
@@ -194,6 +249,10 @@ def router(store: Store, templates, require_experimenter) -> APIRouter:
     def grades_export():
         return Response(grades_csv(results(store)), media_type="text/csv; charset=utf-8",
                         headers={"Content-Disposition": 'attachment; filename="grades.csv"'})
+
+    @r.get("/results/versus.png")
+    def versus():
+        return Response(versus_png(results(store)), media_type="image/png")
 
     @r.get("/results/confusion.png")
     def confusion():

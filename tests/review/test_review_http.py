@@ -218,6 +218,11 @@ def test_results_json_csv_and_png(live_server):
         assert "Fleiss" in page and "Wilson" in page and "disparity" in page
         png = c.get("/results/confusion.png")
         assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+        versus = res["grade"]["versus"]  # progress against mean grade, per action and model version
+        assert versus and sum(v["n"] for v in versus) == len({r["clip_a"] for r in live_server["store"].answer_rows()
+                                                               if r["kind"] == "grade" and r["progress"] is not None})
+        assert all(len(v["progress"]) == len(v["mean_grade"]) == v["n"] for v in versus)
+        assert 'id="versus"' in page and c.get("/results/versus.png").content[:8] == b"\x89PNG\r\n\x1a\n"
         grades = c.get("/results/grades.csv").text.splitlines()
         assert grades[0].startswith("action,agent,model_version,n_clips") and len(grades) >= 2
 

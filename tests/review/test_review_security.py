@@ -148,6 +148,7 @@ def test_a_foreign_host_gets_400(site, host):
 
 def test_the_results_are_the_experimenters_only(site, clips_dir):
     paths = ["/results", "/api/results", "/results/answers.csv", "/results/grades.csv", "/results/confusion.png",
+             "/results/versus.png",
              "/clip/around-000-v1"]
     with review_client.rater(site["url"], "bob", site["codes"]["bob"]) as c:  # a signed-in rater is no experimenter
         for path in paths:
