@@ -172,8 +172,9 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
     """Load weights saved from :meth:`PolicyAgent.state_dict` into ``agent`` for ``model``."""
     import torch
 
-    from lfo.models.persistence import check_weights
+    from lfo.utils.weights_file import check_weights_file
 
+    check_weights_file(path)  # a mapping of finite tensors (a truncated or NaN file refused here)
     env = agent.make_env(model, sim)
     agent.build(env)
     try:
@@ -183,7 +184,6 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
         raise InputError(f"unreadable policy: {text.splitlines()[0] if text else type(exc).__name__}", path) from None
     if not (isinstance(sd, dict) and isinstance(sd.get("policy"), dict) and isinstance(sd.get("value"), dict)):
         raise InputError("not a saved policy (expected the policy's and value's weights)", path)
-    check_weights(sd, path)
     try:
         agent.policy.load_state_dict(sd["policy"])
         agent.value.load_state_dict(sd["value"])

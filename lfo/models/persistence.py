@@ -58,7 +58,7 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
         raise InputError(f"model weights {WEIGHTS} missing beside {CONFIG}", folder)
     from lfo.utils.weights_file import check_weights_file
 
-    check_weights_file(w_path)  # without torch: a bad file is refused before the import
+    check_weights_file(w_path)  # a mapping of finite tensors, checked before torch is imported
     import torch
 
     try:
@@ -66,24 +66,7 @@ def load_model(folder: str | os.PathLike, expected_format: str) -> tuple[dict, d
     except Exception as exc:  # torch raises many types for corrupt files
         raise InputError(f"unreadable weights: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}",
                          w_path) from None
-    check_weights(state, w_path)
     return state, config
-
-
-def check_weights(state, where: str | os.PathLike) -> None:
-    """Refuse a weights file that is not a mapping of tensors or holds NaN/infinite values (a
-    diverged or corrupted save would otherwise score everything NaN, or fail much later)."""
-    import torch
-
-    if not isinstance(state, dict) or not state:
-        raise InputError("weights: expected a non-empty mapping of tensors", where)
-    for key, value in state.items():
-        if isinstance(value, dict):
-            check_weights(value, where)
-        elif not isinstance(value, torch.Tensor):
-            raise InputError(f"weights: {key!r} is not a tensor", where)
-        elif value.is_floating_point() and not bool(torch.isfinite(value).all()):
-            raise InputError(f"weights: {key!r} contains NaN or infinite values", where)
 
 
 def load_state_checked(module: torch.nn.Module, state: dict, where: str | os.PathLike) -> None:

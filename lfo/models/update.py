@@ -64,14 +64,25 @@ def update(model_dir: str | os.PathLike, positives: list[Demonstration], negativ
         seqs += progress_sequences(list(replay), model.action, np.random.default_rng(seed))
     featurize(seqs, model.encoder)
     model.net.train()
-    hist = fit(model.net, seqs, [], progress_loss, TrainingConfig(lr=lr, max_epochs=epochs, patience=epochs + 1,
-                                                                  batches_per_epoch=4, batch_size=16), seed, None,
+    hist = fit(model.net, seqs, [], progress_loss, fine_tune_budget(lr, epochs), seed, None,
                desc=f"update-{model.action}", progress_bar=progress_bar)
+    return save_next_version(model, model_dir, out_root, hist, positives=len(positives), negatives=len(negatives),
+                             replay=len(replay or []))
+
+
+def fine_tune_budget(lr: float, epochs: int) -> TrainingConfig:
+    """A few short epochs of 4 mini-batches of 16, no early stop: what every update trains for."""
+    return TrainingConfig(lr=lr, max_epochs=epochs, patience=epochs + 1, batches_per_epoch=4, batch_size=16)
+
+
+def save_next_version(model: ProgressModel, model_dir: str | os.PathLike, out_root: str | os.PathLike, hist: dict,
+                      **info) -> Path:
+    """Save the updated ``model`` as the next ``v<N>`` under ``out_root`` (its parent named in its
+    info, with ``info`` and the update's epochs and last loss); return the new folder."""
     folder, tag = persistence.next_version_dir(out_root, model.version)
     parent = model.version
     model.version = tag
-    model.info = {**model.info, "parent": parent, "parent_dir": str(Path(model_dir).resolve()),
-                  "positives": len(positives), "negatives": len(negatives), "replay": len(replay or []),
+    model.info = {**model.info, "parent": parent, "parent_dir": str(Path(model_dir).resolve()), **info,
                   "update_epochs": hist["epochs"], "update_loss": hist["train_loss"][-1] if hist["train_loss"] else None}
     model.save(folder)
     return folder
@@ -80,7 +91,7 @@ def update(model_dir: str | os.PathLike, positives: list[Demonstration], negativ
 def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demonstration], *,
                           negatives: list[Demonstration] = (), epochs: int = 8, lr: float = 1e-3,
                           rank_weight: float = 1.0, point_weight: float = 0.0, full_at: float = 10.0,
-                          head_only: bool = False, seed: int = 0, progress_bar: bool = False) -> dict:
+                          seed: int = 0, progress_bar: bool = False) -> dict:
     """Fine-tune ``model`` in place: the pairwise grade objective (:mod:`lfo.models.ranking`) on
     ``graded`` (:class:`~lfo.models.ranking.Graded`) plus, weighted 1, the ordinary objective on
     the ``replay`` demonstrations' sequences and on ``negatives`` (e.g. "went wrong at step k"
@@ -105,10 +116,6 @@ def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demon
         out = progress_loss(net, batch) + rank_weight * pairwise(net)
         return out + point_weight * pairwise.pointwise(net, level) if point_weight else out
 
-    if head_only:
-        for name, prm in model.net.named_parameters():
-            prm.requires_grad_("head" in name)
     model.net.train()
-    return fit(model.net, seqs, [], loss, TrainingConfig(lr=lr, max_epochs=epochs, patience=epochs + 1,
-                                                         batches_per_epoch=4, batch_size=16), seed, None,
+    return fit(model.net, seqs, [], loss, fine_tune_budget(lr, epochs), seed, None,
                desc=f"grades-{model.action}", progress_bar=progress_bar)

@@ -66,14 +66,12 @@ def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
     """(replay, held out): the captures the model trained on, and the held-out takes its
     ``metrics.json`` lists (``split.test_demos``), kept out of the replay so that the held-out
     figures after the update still measure something the update never saw."""
+    from lfo.core.limits import read_json
     from lfo.evaluate.heldout import demo_id
 
     metrics = artifacts / "metrics.json"
-    held = set()
-    if metrics.is_file():
-        import json
-
-        held = set((json.loads(metrics.read_text()).get("split") or {}).get("test_demos") or [])
+    split = (read_json(metrics).get("split") or {}) if metrics.is_file() else {}
+    held = set(split.get("test_demos") or [])
     return [d for d in demos if demo_id(d) not in held], [d for d in demos if demo_id(d) in held]
 
 
@@ -120,7 +118,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     from lfo.evaluate.grades import table
     from lfo.models import persistence
     from lfo.models.progress import ProgressModel
-    from lfo.models.update import fine_tune_with_grades
+    from lfo.models.update import fine_tune_with_grades, save_next_version
     from lfo.pipeline.train import load_demonstrations
     from lfo.utils.atomic import write_json
 
@@ -135,14 +133,10 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
                                  progress_bar=progress_bar)
     after = table(rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
-    folder, tag = persistence.next_version_dir(progress_root, model.version)
     parent = model.version
-    model.version = tag
-    model.info = {**model.info, "parent": parent, "parent_dir": str(model_dir.resolve()),
-                  "ratings": str(Path(ratings_path).resolve()), "rated": len(mine), "replay": len(replay),
-                  "update_epochs": hist["epochs"],
-                  "update_loss": hist["train_loss"][-1] if hist["train_loss"] else None}
-    model.save(folder)
+    folder = save_next_version(model, model_dir, progress_root, hist, ratings=str(Path(ratings_path).resolve()),
+                               rated=len(mine), replay=len(replay))
+    tag = model.version
     seconds = time.perf_counter() - t0
     write_json(folder / "feedback.json", {"format": "lfo.grades-feedback/1", "action": model.action,
                                           "parent": parent, "version": tag, "ratings": len(mine),

@@ -19,7 +19,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from lfo.core.actions import ACTIONS
 from lfo.evaluate import agreement, metrics
 from lfo.review.store import Store
-from lfo.review.validation import CHOICES
+from lfo.review.validation import CHOICES, finite
 from lfo.utils.errors import InputError
 
 FORMAT = "lfo.review-results/1"
@@ -79,14 +79,9 @@ def _versus(clips: list[str], meta: dict, mean: list[float]) -> list[dict]:
     for (action, version), pts in sorted(groups.items(), key=lambda kv: (kv[0][0], str(kv[0][1]))):
         fig = rank_agreement([p for p, _ in pts], [g for _, g in pts])
         out.append({"action": action, "model_version": version, "progress": [p for p, _ in pts],
-                    "mean_grade": [g for _, g in pts], "n": fig["n"], "spearman": _finite(fig["spearman"]),
-                    "ci95": [_finite(v) for v in fig["ci95"]], "kendall": _finite(fig["kendall"])})
+                    "mean_grade": [g for _, g in pts], "n": fig["n"], "spearman": finite(fig["spearman"]),
+                    "ci95": [finite(v) for v in fig["ci95"]], "kendall": finite(fig["kendall"])})
     return out
-
-
-def _finite(v: float) -> float | None:
-    """JSON has no NaN: an undefined figure (too few clips, a constant side) is null."""
-    return None if v is None or v != v or v in (float("inf"), float("-inf")) else float(v)
 
 
 def _which(rows: list[dict]) -> dict:

@@ -109,8 +109,8 @@ def check_weights_file(path: str | os.PathLike) -> None:
         else:
             raise InputError(f"weights: {where or 'the file'} is not a tensor or a mapping of tensors", path)
 
-    if not isinstance(state, dict):
-        raise InputError("weights: expected a mapping of names to tensors", path)
+    if not isinstance(state, dict) or not state:
+        raise InputError("weights: expected a non-empty mapping of names to tensors", path)
     walk(state, "")
     total = 0
     with zipfile.ZipFile(path) as z:
