@@ -21,3 +21,18 @@ def shared_data() -> Path:
     if not (SHARED_DATA / "ecat").is_dir():
         pytest.skip(f"real captures not found at {SHARED_DATA} (../shared/data beside the repo)")
     return SHARED_DATA
+
+
+#: Fixtures that hand a test ../shared/data (or skip it with the reason).
+SHARED_FIXTURES = {"shared_data", "real_learning"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test that reads ../shared/data carries the ``shared_data`` marker, whatever its file says.
+
+    Tests reach the real data only through the fixtures above (tests/test_hygiene.py checks that),
+    so ``-m "not shared_data"`` is exactly the suite a machine without the data runs.
+    """
+    for item in items:
+        if SHARED_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.shared_data)

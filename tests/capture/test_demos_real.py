@@ -46,9 +46,11 @@ def test_demonstration_contract(captures):
 
 
 def test_every_pose_inside_the_fitted_table(captures):
+    extents = Counter(tuple(round(v, 3) for v in d.table) for d in captures.demos)
+    # the 5 ft table; one session's data span more than it along x and grow it by 2 cm each side
+    assert extents == {(-0.762, -0.762, 0.762, 0.762): 91, (-0.782, -0.762, 0.782, 0.762): 19}
     for d in captures.demos:
         xmin, ymin, xmax, ymax = d.table
-        assert 1.5 <= xmax - xmin <= 1.6 and 1.5 <= ymax - ymin <= 1.6  # the 5 ft table, grown <= 3 cm
         x, y = d.frames[..., 0], d.frames[..., 1]
         assert (x >= xmin).all() and (x <= xmax).all() and (y >= ymin).all() and (y <= ymax).all()
 
@@ -71,13 +73,31 @@ def test_static_block_jitter_over_the_whole_cut(captures):
 
 def test_subject_is_the_salient_block(captures):
     disagreements = sum(r.salience_disagreements for r in captures.reports)
-    assert 1 - disagreements / len(captures.demos) >= 0.95
+    assert disagreements == 2  # of 110: the subject moves more than the object in 108
+
+
+#: What the capture path did to each real session (counted once on 2026-12-20; a change here is a
+#: change of behaviour to explain): faces dropped (non-finite), rejected, frames filled, gaps rerouted,
+#: filled frames cleared off the other cube, margin frames held, takes mostly filled, salience
+#: disagreements, demonstrations, frames.
+KNOWN_REPORTS = {
+    "SlideAround/Session1": (42, 695, 1615, 5, 135, 0, 9, 0, 19, 2439),
+    "SlideAway/Session1": (45, 189, 1479, 0, 0, 27, 7, 0, 19, 1372),
+    "SlideNext/Session1": (180, 947, 1705, 0, 173, 15, 6, 1, 20, 1775),
+    "SlidePast/Session1": (98, 846, 1179, 0, 7, 2, 11, 1, 22, 1769),
+    "SlideToward/Session1": (313, 792, 835, 0, 21, 0, 4, 0, 10, 781),
+    "SlideToward/Session3": (110, 720, 1875, 0, 0, 57, 9, 0, 20, 1561),
+}
 
 
 def test_reports_count_what_was_done(captures):
+    got = {r.session: (r.faces_dropped, r.faces_rejected, r.frames_filled, r.gaps_rerouted, r.frames_cleared,
+                       r.frames_held, r.mostly_filled, r.salience_disagreements, r.demonstrations, r.frames)
+           for r in captures.reports}
+    assert got == KNOWN_REPORTS
     for r in captures.reports:
-        assert r.faces_dropped > 0 and r.frames_filled > 0 and r.demonstrations > 0
         assert r.frames == sum(len(d.frames) for d in captures.demos if d.source["session"] == r.session)
+        assert r.flicker_rejected == 0 and r.skipped == 0
 
 
 def test_circles_hidden_behind_the_object_block_are_refilled_the_long_way(captures, shared_data):

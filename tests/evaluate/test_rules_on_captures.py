@@ -1,23 +1,17 @@
 """The rules against what people actually did in the real captures (skipped without the data)."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from lfo.capture.demos import load_captures
 from lfo.evaluate.rules import evaluate
 
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "ecat"
-
-pytestmark = [pytest.mark.shared_data,
-              pytest.mark.skipif(not DATA.is_dir(), reason=f"real captures not found at {DATA}")]
+pytestmark = pytest.mark.shared_data
 
 
 @pytest.fixture(scope="module")
-def demos():
-    from lfo.capture.demos import load_captures
-
-    return load_captures(DATA).demos
+def demos(shared_data):
+    return load_captures(shared_data / "ecat").demos
 
 
 @pytest.mark.parametrize("action", ["closer", "away", "next_to", "past"])

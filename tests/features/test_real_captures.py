@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from lfo.capture.demos import load_captures
 from lfo.features import extract
 from lfo.features.qsr import relations
 
@@ -13,8 +14,7 @@ pytestmark = pytest.mark.shared_data
 
 @pytest.fixture(scope="module")
 def demos(shared_data):
-    capture = pytest.importorskip("lfo.capture.demos", reason="lfo.capture.demos (capture reader) not present")
-    return capture.load_captures(shared_data / "ecat").demos
+    return load_captures(shared_data / "ecat").demos
 
 
 def q1_balance(demo):

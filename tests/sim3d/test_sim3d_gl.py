@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -21,9 +22,21 @@ def test_user_choice_kept():
     assert env["MUJOCO_GL"] == "egl" and env["PYOPENGL_PLATFORM"] == "egl"
 
 
-def test_unset_picks_by_hardware():
+def _listed(folder: str) -> list[str]:
+    return os.listdir(folder) if os.path.isdir(folder) else []
+
+
+def test_unset_picks_by_hardware(monkeypatch):
+    """The documented rule, read off this machine's /dev by the test itself: EGL with an NVIDIA device
+    node, or a render node with NVIDIA's EGL vendor file; OSMesa otherwise."""
+    monkeypatch.delenv("LFO_FORCE_EGL", raising=False)
+    nvidia = any(re.fullmatch(r"nvidia\d+", n) for n in _listed("/dev"))
+    render = any(n.startswith("renderD") for n in _listed("/dev/dri"))
+    vendor = any("nvidia" in n for n in _listed("/usr/share/glvnd/egl_vendor.d"))
+    expected = "egl" if nvidia or (render and vendor) else "osmesa"
     env: dict[str, str] = {}
-    assert select_gl(env) == ("egl" if gpu_present() else "osmesa")
+    assert select_gl(env) == expected and gpu_present() == (expected == "egl")
+    assert env["MUJOCO_GL"] == expected
 
 
 def test_unknown_value_refused():

@@ -16,9 +16,6 @@ from lfo.sim3d.render import Renderer
 from lfo.synth.sessions import simulate_session, write_synthetic_session
 from lfo.utils.errors import InputError
 
-REPO = Path(__file__).resolve().parents[2]
-SHARED = REPO.parent / "shared" / "data" / "ecat"
-
 
 @pytest.fixture(scope="module")
 def synthetic_session(tmp_path_factory) -> Path:

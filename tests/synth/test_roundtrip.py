@@ -9,17 +9,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-demos_module = pytest.importorskip("lfo.capture.demos", reason="lfo.capture.demos (the capture reader) is absent")
-
-from lfo.core.actions import ACTIONS  # noqa: E402
-from lfo.synth.sessions import compare_to_truth, generate_dataset  # noqa: E402
+from lfo.capture.demos import load_captures
+from lfo.core.actions import ACTIONS
+from lfo.synth.sessions import compare_to_truth, generate_dataset
 
 
 @pytest.fixture(scope="module")
 def roundtrip(tmp_path_factory):
     root = tmp_path_factory.mktemp("roundtrip")
     paths = generate_dataset(root, n_per_action=10, seed=7)
-    result = demos_module.load_captures(root)
+    result = load_captures(root)
     return root, paths, result, compare_to_truth(result.demos, root)
 
 

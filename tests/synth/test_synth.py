@@ -24,7 +24,6 @@ from lfo.synth.performer import AROUND_MIN_SWEEP_DEG, NEXT_TO_RANGE, perform_ses
 from lfo.synth.sessions import ACTION_FOLDERS, generate_dataset, simulate_session
 from lfo.utils.errors import InputError
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "data"
 B = BLOCK_SIZE
 
 
@@ -126,14 +125,12 @@ def test_schema_is_the_real_3d_only_one(small_set):
 
 
 @pytest.mark.shared_data
-def test_structure_matches_a_real_session(small_set):
-    real = SHARED / "ecat" / "SlideAround" / "Session1" / "files.param"
-    if not real.is_file():
-        pytest.skip(f"real captures not found at {real.parent}")
+def test_structure_matches_a_real_session(small_set, shared_data):
+    real = shared_data / "ecat" / "SlideAround" / "Session1" / "files.param"
     ours = _structure(ET.fromstring((small_set / "SlideAround" / "Session1" / "files.param").read_bytes()))
     theirs = _structure(ET.fromstring(real.read_bytes()))
     assert ours == theirs
-    assert json.loads((SHARED / "ecat" / "markers.json").read_text(encoding="utf-8-sig")) == MARKERS
+    assert json.loads((shared_data / "ecat" / "markers.json").read_text(encoding="utf-8-sig")) == MARKERS
 
 
 def test_sentences_and_trailing_spaces(sessions):
