@@ -76,6 +76,7 @@ def test_unknown_agent_and_reward(tmp_path, monkeypatch, capsys):
     assert code == 2 and "rules" in err
 
 
+@pytest.mark.slow  # trains, then steps MuJoCo physics for every move
 def test_sim3d_executes_the_plan_in_physics(tmp_path):
     """sim=3d: the same plans slid by the MuJoCo hand; `to` is where physics left the cube."""
     r2 = run(["task=closer", "out=o2", "n=2", "seed=4", "reward=rules"], tmp_path)

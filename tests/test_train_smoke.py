@@ -53,6 +53,7 @@ def test_sweep_writes_one_folder_per_job(data):
         assert (data / "artifacts" / "multirun" / f"{task}-seed0" / "progress" / "model.json").is_file()
 
 
+@pytest.mark.slow  # each case starts lfo.train: Hydra and torch, about 10 s
 @pytest.mark.parametrize("args, problem", [
     (["task=jump"], "jump"),
     ([], "task"),

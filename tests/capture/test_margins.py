@@ -101,3 +101,64 @@ def test_real_captures_hold_the_next_take(shared_data):
     a15, p15 = next(d for d in held.demos if d.source["annotation"] == "a15"), by_id["a15"]
     dist = lambda fr: np.linalg.norm(fr[-1, 0, :2] - fr[-1, 1, :2]) / BS
     assert dist(p15.frames) > 2.0 and dist(a15.frames) < 1.3
+
+
+# Exact binary units: block 0.125 m at 32 fps, so a step of 1/256 m is exactly 1 block size per second
+# (the rest speed) and 0.25 block sizes (a radius given below) is exactly 1/32 m.
+EXACT_BS, EXACT_FPS, STEP = 0.125, 32.0, 1 / 256
+
+
+def test_hold_copies_and_repeats_the_last_frame_before_the_next_take():
+    x = [0.0] * 5 + [0.2] * 5 + [0.2 + 0.01 * k for k in range(1, 11)]  # rests at 0.2, then slides 1 cm/frame
+    f = take(x)
+    original = f.copy()
+    held, k = hold_next_take(f, 0, 5, BS, FPS)
+    assert np.array_equal(f, original)  # the caller's frames are left alone
+    assert k == 12 and held[k - 1, 0, 0] != held[k - 2, 0, 0]  # 2 cm out is the first past 0.15 bs
+    assert np.all(held[k:] == f[k - 1])
+
+
+def test_the_span_ending_at_the_last_or_next_to_last_frame():
+    f = take([0.0] * 4 + [0.5, 0.5])
+    assert next_take_start(f, 0, len(f) - 1, BS, FPS) is None  # nothing after the span
+    assert next_take_start(take([0.0, 0.0, 0.0, 0.3]), 0, 2, BS, FPS) is None  # at rest, then one jump: no rest after
+
+
+def test_moving_at_exactly_the_rest_speed_is_not_at_rest():
+    # after the span the mover creeps at exactly 1 block size per second for 4 frames, stops, then leaves fast
+    x = [0.0, STEP, 2 * STEP, 3 * STEP, 4 * STEP] + [4 * STEP] * 3 + [4 * STEP + 0.01 * k for k in range(1, 6)]
+    k = next_take_start(take(x), 0, 0, EXACT_BS, EXACT_FPS)
+    assert k == 9  # the rest is at frame 4 (the creep is not rest), the next take's first frame past 0.15 bs
+    held, _ = hold_next_take(take(x), 0, 0, EXACT_BS, EXACT_FPS)
+    assert held[-1, 0, 0] == 4 * STEP + 0.01  # the frame before it
+
+
+def test_leaving_by_exactly_the_radius_is_not_leaving():
+    r = 0.25 * EXACT_BS  # 1/32 m
+    x = [0.0] * 3 + [r / 2, r] + [r] * 3
+    assert next_take_start(take(x), 0, 0, EXACT_BS, EXACT_FPS, radius=0.25) is None
+    y = [0.0] * 3 + [r / 2, r + STEP] + [r + STEP] * 3
+    assert next_take_start(take(y), 0, 0, EXACT_BS, EXACT_FPS, radius=0.25) == 4
+
+
+def test_a_move_at_exactly_the_rest_speed_counts_as_the_next_take():
+    """A slow drift is no new take; moving at the rest speed (exactly) is, once far enough."""
+    x = [0.0] * 3 + [STEP * k for k in range(1, 12)]
+    k = next_take_start(take(x), 0, 1, EXACT_BS, EXACT_FPS, radius=0.25)
+    assert k == 2 + 9  # 9 steps of 1/256 m pass 1/32 m (8 steps reach it exactly)
+
+
+def test_turning_in_place_at_rest_is_not_motion():
+    f = take([0.0] * 6 + [0.0] * 6)
+    f[6:, 0, 2] = np.linspace(0.1, 0.6, 6)  # the mover only turns
+    assert next_take_start(f, 0, 2, BS, FPS) is None
+
+
+def test_the_options_reach_the_detector():
+    x = [0.0] * 5 + [0.2] * 5 + [0.2 + 0.01 * k for k in range(1, 11)]
+    f = take(x)
+    for kw in ({"rest_speed": 3.0}, {"radius": 1.0}, {"rest_speed": 0.5, "radius": 0.5}):
+        held, k = hold_next_take(f, 0, 5, BS, 60.0, **kw)
+        assert k == next_take_start(f, 0, 5, BS, 60.0, **kw)
+    assert hold_next_take(f, 0, 5, BS, FPS, radius=1.0)[1] != hold_next_take(f, 0, 5, BS, FPS)[1]
+    assert hold_next_take(f, 0, 5, BS, 2.0)[1] != hold_next_take(f, 0, 5, BS, FPS)[1]  # fps is read

@@ -204,3 +204,92 @@ def test_docs_table_lists_every_default_column():
     doc = (Path(__file__).resolve().parents[2] / "docs" / "features.md").read_text(encoding="utf-8")
     missing = [n for n in feature_names("both") if f"`{n}`" not in doc]
     assert not missing, f"docs/features.md does not document {missing}"
+
+
+@pytest.mark.parametrize("feature_set", ["qual", "qual_rel", "qual_inv"])
+def test_distinct_rows_of_every_distinct_set_over_more_than_a_chunk(feature_set):
+    """Each distinct set, thresholds of its own, 6060 frames (two chunks): rows[index] == extract."""
+    from lfo.features.encode import _CHUNK_FRAMES
+
+    poses = random_walks(60, 101, seed=12)
+    poses[:, :, 0, 2] = np.linspace(0, 1.2, 101)  # turning movers: the relations' yaw columns vary
+    assert poses.shape[0] * poses.shape[1] > _CHUNK_FRAMES
+    moving = np.arange(60) % 2
+    params = QSRParams(argd={"touching": 1.1, "close": 2.0, "far": 5.0, "gone": 9.0}, touch=0.3, mos=0.004,
+                       orient={"square": 10.0, "mid": 30.0, "off": 45.0})
+    dense = extract(poses, moving, block_size=0.05, feature_set=feature_set, params=params)
+    rows, index = extract_distinct(poses, moving, block_size=0.05, params=params, feature_set=feature_set)
+    np.testing.assert_array_equal(rows[index], dense)
+    assert index.dtype == np.int64 and rows.shape[1] == dense.shape[-1]
+    assert rows.shape[1] == len(feature_names(feature_set, params)) != len(feature_names(feature_set))
+
+
+def test_distinct_rows_refuse_the_sets_with_continuous_columns():
+    for feature_set in ("quant", "both"):
+        with pytest.raises(InputError) as err:
+            extract_distinct(np.zeros((3, 2, 3)), 0, feature_set=feature_set)
+        assert err.value.message == (f"extract_distinct: feature set {feature_set!r} has continuous columns; "
+                                     "expected one of qual, qual_rel, qual_inv")
+
+
+def test_extract_demos_passes_the_set_the_thresholds_and_the_speed():
+    from lfo.core.demonstration import Demonstration
+    from lfo.features import extract_demos
+
+    demo = Demonstration(start=[[0.0, 0.0, 0.0], [0.4, 0.1, 0.3]], steps=[Step(1, (0.1, 0.1, 0.0))], moving=1,
+                         block_size=0.15)
+    params = QSRParams(argd={"close": 2.0, "far": 4.0})
+    (default,) = extract_demos([demo])
+    assert default.shape[-1] == len(feature_names("both"))
+    (qual,) = extract_demos([demo], feature_set="qual", params=params, speed=0.05)
+    np.testing.assert_array_equal(qual, extract(demo.poses(0.05), 1, 0.15, "qual", params))
+    assert len(qual) != len(extract(demo.poses(), 1, 0.15, "qual"))  # the speed sets the frame count
+
+
+@pytest.mark.parametrize("args, message", [
+    ((object(), 0), None),
+    ((np.zeros((4, 3, 3)), 0), "poses: expected shape (T, 2, 3) or (N, T, 2, 3), got (4, 3, 3)"),
+    ((np.full((2, 2, 3), np.inf), 0), "poses: contains NaN or infinite values"),
+    ((np.zeros((2, 2, 3)), 2), "moving: expected 0 or 1 (per sequence), got 2"),
+    ((np.zeros((2, 2, 3)), 0.5), "moving: expected 0 or 1 (per sequence), got 0.5"),
+])
+def test_bad_poses_and_movers_are_refused_with_the_reason(args, message):
+    with pytest.raises(InputError) as err:
+        extract(*args)
+    assert err.value.message == (message or "poses: expected numbers of shape (T, 2, 3) or (N, T, 2, 3)")
+
+
+def test_bad_previous_frames_and_block_sizes_are_refused_with_the_reason():
+    poses = np.zeros((3, 2, 3))
+    poses[:, 1, 0] = 0.5
+    for prev, message in [(np.full((2, 3), np.nan), "prev: contains NaN or infinite values"),
+                          (np.zeros((3, 3)), "prev: expected shape (2, 3) (the frame before poses[..., 0, :, :]), got (3, 3)")]:
+        with pytest.raises(InputError) as err:
+            extract(poses, 0, prev=prev)
+        assert err.value.message == message
+    for size in (0.0, -0.15, math.inf):
+        with pytest.raises(InputError) as err:
+            extract(poses, 0, block_size=size)
+        assert err.value.message == f"block_size: expected a positive size in metres, got {size!r}"
+    assert extract(poses, 0, block_size=1e-3).shape == (3, len(feature_names("both")))
+
+
+def test_group_sizes_add_up_to_the_named_columns():
+    from lfo.features.encode import group_sizes, qualitative_names
+
+    params = QSRParams(argd={"a": 1.0, "b": 2.0, "c": 4.0, "d": 8.0})
+    assert sum(group_sizes()) == len(qualitative_names()) == len(feature_names("qual"))
+    assert sum(group_sizes(params, relations=True)) == len(feature_names("qual_rel", params))
+    assert sum(group_sizes(params, relations=True, compass=False)) == len(feature_names("qual_inv", params))
+
+
+def test_the_contact_column_follows_the_touch_threshold():
+    poses = np.zeros((1, 2, 3))
+    poses[0, 1, 0] = 0.125 + 0.01  # 1 cm gap: touching within 0.1 sizes of a 0.125 m block, not within 0.05
+    names = feature_names("qual_rel")
+    ec = names.index("rcc=ec")
+    assert extract(poses, 0, block_size=0.125, feature_set="qual_rel")[0, ec] == 1.0
+    tight = QSRParams(touch=0.05)
+    assert extract(poses, 0, block_size=0.125, feature_set="qual_rel", params=tight)[0, ec] == 0.0
+    rows, index = extract_distinct(poses, 0, block_size=0.125, params=tight, feature_set="qual_rel")
+    assert rows[index][0, ec] == 0.0
