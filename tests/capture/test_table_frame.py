@@ -147,3 +147,15 @@ def test_bad_polygons_name_the_problem():
         with pytest.raises(InputError) as err:
             fit_table_frame(polys)
         assert err.value.message == message
+
+
+def test_collinear_means_relative_to_the_polygons_size():
+    """A third corner 2e-7 of the polygon's size off the line through the others is on it, at 0.2 m as at
+    20 m; 1e-5 off, a 0.2 m polygon spans a plane (the test is relative: singular values 2 / 1 >= 1e-6)."""
+    def corners(scale, off):
+        return np.array([[0, 0, 1.0], [scale, 0, 1.0], [2 * scale, off * scale, 1.0]])
+
+    for scale in (0.1, 10.0):
+        with pytest.raises(InputError, match="collinear"):
+            fit_table_frame([corners(scale, 2e-7)])
+    assert fit_table_frame([corners(0.1, 1e-5)]).residual == pytest.approx(0.0, abs=1e-12)

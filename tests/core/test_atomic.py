@@ -91,3 +91,18 @@ def test_check_writable_probes_for_real_where_permission_bits_do_not_tell(tmp_pa
     blocker.write_text("x")
     with pytest.raises(InputError, match=r"^out="):
         atomic.check_writable(blocker / "x.json")
+
+
+def test_check_writable_probes_the_folder_of_an_existing_file():
+    """An existing file in a folder that takes no new files is refused (the probe goes beside it)."""
+    if os.geteuid() == 0:
+        existing = "/sys/kernel/address_bits"
+    else:
+        import tempfile
+
+        folder = tempfile.mkdtemp()
+        existing = os.path.join(folder, "old.json")
+        open(existing, "w").close()
+        os.chmod(folder, 0o500)
+    with pytest.raises(InputError, match=r"^out=.*: cannot write in /"):
+        atomic.check_writable(existing)

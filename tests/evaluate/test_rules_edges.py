@@ -164,3 +164,17 @@ def test_span_poses_need_both_the_span_and_the_first_frame():
     assert np.array_equal(rules._span_poses(demo), demo.poses())
     demo.source = {"span": [10, 14]}
     assert np.array_equal(rules._span_poses(demo), demo.poses())
+
+
+def test_measure_a_slanted_pass():
+    """Mover from (-0.4, 0.1) to (0.4, 0.5), static block at the origin; by hand: the line (0.8, 0.4) is
+    0.8944 m long, the block's offset from the start (0.4, -0.1): u = 0.28 / 0.8 = 0.35, cross 0.24 m
+    -> 0.2683 m off the line = 2.1466 sizes, 0.65 of the line beyond it = 4.6510 sizes."""
+    got = rules.measure(scene(np.linspace([-0.4, 0.1], [0.4, 0.5], 6)), moving=0, block_size=BS)
+    assert (got["u"], got["lateral"], got["beyond"], got["length"]) == pytest.approx((0.35, 2.146625, 4.651021, 7.155418),
+                                                                                      abs=1e-6)
+
+
+def test_measure_a_mover_that_stays_put_beside_a_block_off_the_origin():
+    got = rules.measure(scene([[0.5, 0.0], [0.5, 0.0]], [0.1, 0.0]), moving=0, block_size=BS)
+    assert got["lateral"] == pytest.approx(0.4 / BS) and got["length"] == 0.0

@@ -108,3 +108,21 @@ def test_salience_rank_needs_more_than_the_dead_band(gap, rank):
     before = np.array([[[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]]])
     out = dict(zip(NAMES, run(cur, before, np.ones(1))))
     assert out["sal.rank"][0] == rank
+
+
+def test_no_motion_and_no_dead_band_give_zero_salience_not_nan():
+    cur = np.array([[[0.1, 0.0, 0.0], [0.3, 0.0, 0.0]]])
+    out = np.full((len(COLUMNS), 1), np.nan, dtype=np.float32)
+    compute(cur, cur.copy(), np.ones(1), 0.0, out)
+    got = dict(zip(NAMES, out[:, 0]))
+    assert got["sal.m"] == 0.0 and got["sal.s"] == 0.0 and got["sal.rank"] == 0.0
+
+
+def test_salience_rank_exactly_at_the_dead_band_is_zero():
+    """M steps 2/256 m, S 1/256 m: the difference is exactly mos = 1/256 (binary exact): not more, rank 0."""
+    mos = 1 / 256
+    cur = np.array([[[0.5 + 2 * mos, 0.0, 0.0], [-0.5 + mos, 0.0, 0.0]]])
+    before = np.array([[[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]]])
+    out = np.full((len(COLUMNS), 1), np.nan, dtype=np.float32)
+    compute(cur, before, np.ones(1), mos, out)
+    assert dict(zip(NAMES, out[:, 0]))["sal.rank"] == 0.0

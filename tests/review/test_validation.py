@@ -100,3 +100,9 @@ def test_experiment_names_are_url_and_file_safe():
     assert v.EXPERIMENT_NAME.match("day-1_v2.0") and v.EXPERIMENT_NAME.match("x" * 80)
     for bad in ["", "x" * 81, "a b", "../x", "a/b"]:
         assert not v.EXPERIMENT_NAME.match(bad)
+
+
+def test_seconds_that_are_not_numbers_show_forty_characters():
+    with pytest.raises(InputError) as err:
+        v.parse_seconds("x" * 50)
+    assert err.value.message == f"seconds must be a number, got {'x' * 40!r}"
