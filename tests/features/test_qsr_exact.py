@@ -123,3 +123,12 @@ def test_qtc_first_frame_with_and_without_the_previous_positions():
 def test_qtc_strings_flatten_any_batch():
     codes = np.array([[[-1, 0, 1, 0]], [[1, 1, -1, -1]]], dtype=np.int8)
     assert qsr.qtc_strings(codes) == ["-,0,+,0", "+,+,-,-"]
+
+
+def test_rcc_corner_to_corner_beyond_the_circumradius_bound_is_apart():
+    """Offset 0.9 tol along each axis past contact: the corners are 1.27 tol apart, so dc, though the gap
+    along either axis alone (0.9 tol) is within the tolerance."""
+    tol = 0.125 * 0.125
+    offset = 0.125 + 0.9 * tol
+    a, b = pair(offset, offset)
+    assert qsr.rcc(a, b, SIZE, touch=0.125).item() == "dc"
