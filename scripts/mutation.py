@@ -7,8 +7,9 @@ rate excludes the mutants listed as equivalent (same behaviour, with the reason)
 ``scripts/mutation_equivalent.txt``; ``docs/testing.md`` reports the last run.
 
 It runs in a scratch copy (``--work``) so the checkout never gets a ``mutants/`` folder, with
-``../shared`` linked beside the copy so the tests that read the real captures run too. It is
-not part of CI's default run: on this 2-core machine a full run takes tens of minutes.
+``../shared`` linked beside the copy as the tests expect it (the ``[tool.mutmut]`` settings leave
+the real-data and slow tests out of the runs, for time). It is not part of CI: on this 2-core
+machine a full run takes about 20 minutes.
 
     python scripts/mutation.py                       # every module, 2 workers
     python scripts/mutation.py --only lfo/utils/atomic.py --out artifacts/mutation

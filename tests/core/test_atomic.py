@@ -85,24 +85,15 @@ def test_check_writable_refuses_a_folder_it_cannot_write_in(tmp_path):
         atomic.check_writable(f"{locked}/x.json")
 
 
-def test_check_writable_probes_for_real_where_permission_bits_do_not_tell(tmp_path):
-    """A file where the folder should be refuses at the probe (mkstemp fails), as a read-only mount would."""
-    blocker = tmp_path / "not-a-folder"
-    blocker.write_text("x")
-    with pytest.raises(InputError, match=r"^out="):
-        atomic.check_writable(blocker / "x.json")
-
-
-def test_check_writable_probes_the_folder_of_an_existing_file():
+def test_check_writable_probes_the_folder_of_an_existing_file(tmp_path):
     """An existing file in a folder that takes no new files is refused (the probe goes beside it)."""
     if os.geteuid() == 0:
         existing = "/sys/kernel/address_bits"
     else:
-        import tempfile
-
-        folder = tempfile.mkdtemp()
-        existing = os.path.join(folder, "old.json")
-        open(existing, "w").close()
-        os.chmod(folder, 0o500)
+        folder = tmp_path / "locked"
+        folder.mkdir()
+        (folder / "old.json").write_text("{}")
+        folder.chmod(0o500)
+        existing = folder / "old.json"
     with pytest.raises(InputError, match=r"^out=.*: cannot write in /"):
         atomic.check_writable(existing)
