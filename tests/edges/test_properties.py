@@ -99,3 +99,54 @@ def test_every_valid_trajectory_round_trips_through_the_loader(tmp_path_factory,
     (back,) = load_trajectories(path)
     np.testing.assert_allclose(back.frames, d.frames, rtol=0, atol=5.1e-7)  # written to 6 decimals (1 um, 1 urad)
     assert back.action == action and back.moving == 0 and back.block_size == BS and back.source["span"] == [k, len(poses) - 1]
+
+
+def _labels_differ(a: list, b: list) -> float:
+    return np.mean([x != y for x, y in zip(a, b)])
+
+
+@SETTINGS
+@given(scenes(), st.floats(-math.pi, math.pi), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
+def test_qsr_labels_do_not_depend_on_where_the_scene_stands_and_only_cardir_on_how_it_faces(poses, angle, dx, dy):
+    """Shifted: every relation the same. Turned: all but the compass direction (cardir is absolute)."""
+    from lfo.features.qsr import relations
+
+    base = relations(poses, 0, BS)
+    shifted = relations(rigid_transform(poses, 0.0, np.array([dx, dy]), False, np.zeros(2)), 0, BS)
+    turned = relations(rigid_transform(poses, angle, np.array([dx, dy]), False, np.zeros(2)), 0, BS)
+    for key in ("cardir", "argd", "qtccs", "orient", "rcc"):  # a frame on an edge only by float accident
+        assert _labels_differ(base[key], shifted[key]) <= 0.05, key
+    for key in ("argd", "qtccs", "orient", "rcc"):
+        assert _labels_differ(base[key], turned[key]) <= 0.05, key
+    for blk in ("A", "B"):
+        assert _labels_differ(base["mos"][blk], turned["mos"][blk]) <= 0.05
+
+
+@SETTINGS
+@given(scenes(), st.sampled_from(ACTIONS), st.floats(-math.pi, math.pi), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
+def test_geometric_progress_does_not_depend_on_where_the_scene_stands_or_faces(poses, action, angle, dx, dy):
+    from lfo.sim2d.rule_progress import RuleProgress
+
+    model = RuleProgress(action, block_size=BS)
+    moved = rigid_transform(poses, angle, np.array([dx, dy]), False, np.zeros(2))
+    np.testing.assert_allclose(model.score_poses(moved[None], 0), model.score_poses(poses[None], 0), atol=1e-6)
+
+
+@SETTINGS
+@given(st.floats(-0.6, 0.6), st.floats(-0.6, 0.6), st.floats(-0.6, 0.6), st.floats(-0.6, 0.6),
+       st.floats(-0.9, 0.9), st.floats(-0.9, 0.9), st.floats(-1.5, 1.5))
+def test_a_refused_move_never_changes_the_state(ax, ay, bx, by, tx, ty, yaw):
+    """Any target: the move is made exactly, or refused and the poses come back unchanged."""
+    from lfo.sim2d import Sim2D, Table
+
+    sim = Sim2D(Table(), speed=0.3)
+    poses = np.array([[ax, ay, 0.2], [bx, by, -0.3]])
+    if not sim.legal(poses, 1, poses[1]):  # the layout itself must be legal (apart, on the table)
+        return
+    before = poses.copy()
+    new, step = sim.apply(poses, 0, [tx, ty, yaw])
+    assert np.array_equal(poses, before)  # the input is never written to
+    if step.ok:
+        assert np.allclose(new[0], [tx, ty, yaw]) and np.array_equal(new[1], before[1])
+    else:
+        assert np.array_equal(new, before)
