@@ -371,6 +371,17 @@ class ProgressModel:
         return ProgressState(hc[0], hc[1], arr[-1:].copy(), moving, p[:, -1].astype(float), np.array([len(arr)]),
                              *hc[2:])
 
+    def begin_many(self, poses: np.ndarray, moving: int) -> ProgressState:
+        """:meth:`begin` of ``N`` prefixes of equal length at once, ``poses`` (N, T, 2, 3): the
+        starts of a vectorised env's episodes in one call (N calls of :meth:`begin` otherwise)."""
+        arr = np.asarray(poses, dtype=float)
+        if arr.ndim != 4 or arr.shape[2:] != (2, 3) or arr.shape[1] == 0 or not np.all(np.isfinite(arr)):
+            raise InputError(f"begin_many poses: expected finite (N, T>=1, 2, 3), got shape {arr.shape}")
+        _check_moving(moving)
+        p, hc = self._run(self.encoder.encode(arr, moving))
+        return ProgressState(hc[0], hc[1], arr[:, -1].copy(), moving, p[:, -1].astype(float),
+                             np.full(len(arr), arr.shape[1]), *hc[2:])
+
     def extend(self, state: ProgressState, segs: np.ndarray, at: np.ndarray | None = None,
                lengths: np.ndarray | None = None) -> tuple[np.ndarray, ProgressState]:
         """Score ``N`` continuations ``segs`` (N, t, 2, 3) of ``state`` (one prefix, or N prefixes).

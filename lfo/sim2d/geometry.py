@@ -30,19 +30,21 @@ def support(direction_angle: np.ndarray, theta: np.ndarray, size: float) -> np.n
 
 
 def sweep_poses(start: np.ndarray, targets: np.ndarray, pieces: int = SWEEP_PIECES) -> np.ndarray:
-    """Poses ``(N, pieces + 1, 3)`` along each straight slide, yaw turned as the interpolation turns it."""
+    """Poses ``(N, pieces + 1, 3)`` along each straight slide, yaw turned as the interpolation turns it
+    (``start`` one pose, or one per slide ``(N, 3)``)."""
     start = np.asarray(start, float)
     targets = np.atleast_2d(np.asarray(targets, float))
     t = np.linspace(0.0, 1.0, pieces + 1)[None, :, None]
     delta = targets - start
     delta[:, 2] = wrap_quarter(delta[:, 2])
-    return start + t * delta[:, None, :]
+    return (start[:, None, :] if start.ndim == 2 else start) + t * delta[:, None, :]
 
 
 def corridor_clear(start: np.ndarray, targets: np.ndarray, obstacle: np.ndarray, size: float,
                    pieces: int = SWEEP_PIECES) -> np.ndarray:
     """Whether the square sliding from ``start`` to each of ``targets`` ``(N, 3)`` misses ``obstacle``.
 
+    ``start`` and ``obstacle`` are one pose, or one per slide ``(N, 3)`` (many scenes at once).
     Conservative: True guarantees no overlap at any instant of the slide. Slides whose centre
     path stays further from the obstacle's centre than the two circumradii are clear at once;
     only the rest go through the separating-axis test.
@@ -51,10 +53,11 @@ def corridor_clear(start: np.ndarray, targets: np.ndarray, obstacle: np.ndarray,
     targets = np.atleast_2d(np.asarray(targets, float))
     obstacle = np.asarray(obstacle, float)
     clear = np.ones(len(targets), bool)
-    seg_dist = point_segment_distance(obstacle[None, :2], start[None, :2], targets[:, :2])
+    seg_dist = point_segment_distance(np.atleast_2d(obstacle)[:, :2], np.atleast_2d(start)[:, :2], targets[:, :2])
     near = np.flatnonzero(seg_dist <= size * math.sqrt(2))
     if len(near):
-        clear[near] = _sweep_sat(start, targets[near], obstacle, size, pieces)
+        pick = (lambda a: a[near] if a.ndim == 2 else a)
+        clear[near] = _sweep_sat(pick(start), targets[near], pick(obstacle), size, pieces)
     return clear
 
 
@@ -69,11 +72,14 @@ def _sweep_sat(start, targets, obstacle, size, pieces):
     norm = np.linalg.norm(motion, axis=-1, keepdims=True)
     along = np.where(norm > 1e-12, motion / np.maximum(norm, 1e-12), np.array([1.0, 0.0]))
     perp = np.stack([-along[..., 1], along[..., 0]], -1)
+    per_slide = obstacle.ndim == 2
+    own = edge_normals(obstacle[..., 2])
     axes = np.concatenate([
-        np.broadcast_to(edge_normals(obstacle[2]), (n, pieces, 2, 2)),
+        np.broadcast_to(own[:, None] if per_slide else own, (n, pieces, 2, 2)),
         edge_normals(path[:, :-1, 2]), edge_normals(path[:, 1:, 2]), along[..., None, :], perp[..., None, :],
     ], axis=-2)  # (N, K, 8, 2)
-    obs = np.broadcast_to(corners(obstacle, size), (n, pieces, 4, 2))
+    box = corners(obstacle, size)
+    obs = np.broadcast_to(box[:, None] if per_slide else box, (n, pieces, 4, 2))
     clear = separated(hull, obs, axes, (sagitta - TOUCH_TOL)[:, None])
     return clear.all(-1)
 

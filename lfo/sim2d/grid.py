@@ -52,6 +52,18 @@ class QualitativeGrid:
         xy = static[:2] + dist[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
         return np.column_stack([xy, yaw])
 
+    def targets_of(self, statics: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """Target poses ``(N, 3)`` of one cell ``cells[i]`` around each of ``statics`` ``(N, 3)``
+        (``targets(statics[i])[cells[i]]``, without building every cell of every scene)."""
+        statics = np.asarray(statics, float).reshape(-1, 3)
+        c = self.cells()[np.asarray(cells, int).reshape(-1)]
+        ang = statics[:, 2] + c[:, 0] * (2 * math.pi / self.sectors)
+        yaw = wrap_quarter(statics[:, 2] + np.asarray(self.yaws)[c[:, 2]])
+        gap = np.asarray(self.rings)[c[:, 1]] * self.block_size
+        dist = support(ang, statics[:, 2], self.block_size) + support(ang, yaw, self.block_size) + gap
+        xy = statics[:, :2] + dist[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
+        return np.column_stack([xy, yaw])
+
     def target(self, static: np.ndarray, index: int) -> np.ndarray:
         """The target pose of one cell."""
         return self.targets(static)[int(index)]

@@ -106,6 +106,11 @@ class RuleProgress:
         _, state = self._run(state, poses[None], moving)
         return state
 
+    def begin_many(self, poses: np.ndarray, moving: int) -> RuleState:
+        """:meth:`begin` of ``N`` prefixes ``(N, T, 2, 3)``, as one batched state."""
+        poses = np.asarray(poses, float)
+        return RuleState.gather([self.begin(p, moving) for p in poses], np.arange(len(poses)))
+
     def extend(self, state: RuleState, segs: np.ndarray, at: np.ndarray | None = None,
                lengths: np.ndarray | None = None):
         """Continue ``state`` (one demonstration, or N) with each of ``segs`` ``(N, t, 2, 3)``.

@@ -71,6 +71,18 @@ class Sim2D:
             ok[idx] = geometry.corridor_clear(start, targets[idx], other, self.block_size)
         return ok
 
+    def check_scenes(self, poses: np.ndarray, obj: int, targets: np.ndarray) -> np.ndarray:
+        """:meth:`check_moves` of one move in each of many scenes: ``poses`` (N, 2, 3), ``targets`` (N, 3)."""
+        poses = np.asarray(poses, float).reshape(-1, 2, 3)
+        targets = np.asarray(targets, float).reshape(len(poses), 3)
+        start, other = poses[:, obj], poses[:, 1 - obj]
+        ok = geometry.path_on_table(start, targets, self.block_size, self.table.extent)
+        ok &= np.all(np.isfinite(targets), axis=1)
+        idx = np.flatnonzero(ok)
+        if len(idx):
+            ok[idx] = geometry.corridor_clear(start[idx], targets[idx], other[idx], self.block_size)
+        return ok
+
     def legal(self, poses: np.ndarray, obj: int, target) -> bool:
         """Whether one move is legal."""
         return bool(self.check_moves(poses, obj, np.asarray(target, float)[None])[0])
@@ -110,6 +122,22 @@ class Sim2D:
         segs[:, :, obj, :] = a + frac[..., None] * delta[:, None, :]
         done = k >= n[:, None]
         segs[:, :, obj, 2] = np.where(done, targets[:, None, 2], segs[:, :, obj, 2])
+        return segs, n
+
+    def scene_frames(self, poses: np.ndarray, obj: int, targets: np.ndarray):
+        """:meth:`move_frames` of one move in each of many scenes ``poses`` (N, 2, 3) to ``targets`` (N, 3)."""
+        poses = np.asarray(poses, float).reshape(-1, 2, 3)
+        targets = np.asarray(targets, float).reshape(len(poses), 3)
+        a = poses[:, obj]
+        d = targets[:, :2] - a[:, :2]
+        n = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / self.speed * self.fps)).astype(int)
+        k = np.arange(1, int(n.max()) + 1)[None, :]
+        frac = np.minimum(k / n[:, None], 1.0)
+        delta = targets - a
+        delta[:, 2] = wrap_quarter(delta[:, 2])
+        segs = np.repeat(poses[:, None], k.shape[1], axis=1)
+        segs[:, :, obj, :] = a[:, None] + frac[..., None] * delta[:, None, :]
+        segs[:, :, obj, 2] = np.where(k >= n[:, None], targets[:, None, 2], segs[:, :, obj, 2])
         return segs, n
 
     def demonstration(self, start: np.ndarray, moving: int, steps: list[Step], **kw) -> Demonstration:
