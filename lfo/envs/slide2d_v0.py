@@ -201,9 +201,14 @@ class Slide2DEnv(gym.Env):
         return self._obs(), self._info()
 
     def step(self, action):
+        return self.step_to(self.target_of(action))
+
+    def step_to(self, target) -> tuple:
+        """:meth:`step` with the target pose given directly (table frame) instead of an action:
+        what a wrapper that decodes actions its own way calls (:mod:`lfo.envs.static_frame`)."""
         if self._state is None:
             raise RuntimeError("call reset() before step()")
-        target = self.target_of(action)
+        target = np.asarray(target, float).reshape(3)
         before = self._progress
         ok = self.sim.legal(self.poses, self.moving, target)
         frames = 0

@@ -81,9 +81,13 @@ class Slide3DEnv(Slide2DEnv):
         return self._obs(), info
 
     def step(self, action):
+        return self.step_to(self.target_of(action))
+
+    def step_to(self, target) -> tuple:
+        """:meth:`step` with the target pose given directly (table frame), as in ``lfo/Slide2D``."""
         if self._state is None or self.hand is None:
             raise RuntimeError("call reset() before step()")
-        target = self.target_of(action)
+        target = np.asarray(target, float).reshape(3)
         before = self._progress
         ok = bool(self.sim.table.contains(np.asarray(target, float)[None])[0])
         frames, reached, pushed = 0, self.poses[self.moving].copy(), 0.0
