@@ -1,182 +1,333 @@
-"""What the policy-gradient agents share: the env they train in, training, acting, their files.
+"""What the policy-gradient agents share: one amortised policy per action, trained on many layouts at once.
 
-torch (and the networks, :mod:`lfo.agents.policy_nets`) is imported inside the methods that use
-it: naming a policy agent (``agent=reinforce_continuous``) must not cost a torch import before
-the command has checked its inputs (docs/limits.md).
+A policy sees the scene from the static cube (:mod:`lfo.envs.static_frame`) and picks each move
+in that frame, so one network performs on any layout with one forward pass per move. Training:
 
-The policies act in ``lfo/Slide2D-v1`` exactly as any user's agent would (continuous Box or
-discrete grid actions) and take its reward (the progress gain). After training, ``perform``
-runs the policy's most likely action each step.
+1. **Warm start** (:mod:`lfo.agents.warm_start`): behavioural cloning of the moves inferred from
+   the captured takes of the action (from observation: consecutive poses, no actions recorded).
+2. **Policy gradient** in :class:`~lfo.envs.slide2d_vector.Slide2DVectorEnv`: ``batch`` episodes
+   in lock-step per update, all their moves scored by the progress model in one call a step. The
+   reward is the learned progress gain read after the rest (no rules in it). Advantages are
+   normalised, an entropy bonus keeps exploring, and a curriculum widens the layouts from the
+   table's middle to its edges over the first ``curriculum`` share of the budget.
+   The subclass gives the loss (:mod:`lfo.agents.reinforce`, :mod:`lfo.agents.actor_critic`).
+
+Seeds fix everything (networks, layouts, sampling); a checkpoint (``checkpoint=``) is written as
+training goes and a later ``fit`` with the same file resumes from it. Curves go to TensorBoard
+(``tb_dir=``) and to :attr:`PolicyAgent.curve`.
+
+torch is imported inside the methods that use it: naming a policy agent must not cost a torch
+import before the command has checked its inputs (docs/limits.md).
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from gymnasium.wrappers import TimeLimit
 from tqdm import tqdm
 
 if TYPE_CHECKING:
     import torch
 
 from lfo.agents.base import Agent
-from lfo.envs.slide2d_v1 import Slide2DEnv
+from lfo.envs import static_frame as frame
 from lfo.utils import atomic
 from lfo.utils.errors import InputError
 
+#: What a saved policy's ``.json`` says it is (read back by :func:`load_policy`).
+POLICY_FORMAT = "lfo.policy/1"
+
+
+@dataclass
+class Rollout:
+    """``T`` moves of ``N`` lock-step episodes (T = the episode length).
+
+    ``alive[t, n]``: episode n had not ended before move t (its move counts). ``u``: the sampled
+    moves, unsquashed for the continuous head (``int`` cells for the discrete one).
+    """
+
+    obs: torch.Tensor  # (T, N, OBS_DIM)
+    u: torch.Tensor  # (T, N, 3) or (T, N)
+    reward: torch.Tensor  # (T, N)
+    alive: torch.Tensor  # (T, N) float 0/1
+    final: np.ndarray  # (N,) progress at the end
+
 
 class PolicyAgent(Agent):
-    """Base of the policy-gradient agents: builds the env, trains on it, performs with the policy.
+    """Base of the policy-gradient agents.
 
     Args:
-        discrete: discrete grid actions (categorical policy) instead of continuous (Gaussian).
+        discrete: the qualitative grid's cells (categorical head) instead of continuous moves
+            (squashed Gaussian head).
         hidden: width of the MLPs.
         lr: Adam learning rate.
-        gamma: discount (default: the subclass's ``default_gamma``).
-        batch: episodes per update.
-        max_moves: moves per episode (the TimeLimit).
-        train_seconds: default training budget when ``perform`` finds the agent untrained.
-        seed: seed of the networks and the training layouts.
+        gamma: discount (1: the return is the progress still to gain, which is what is wanted).
+        batch: lock-step episodes per update (the vector env's size).
+        max_moves: moves per episode.
+        entropy: weight of the entropy bonus.
+        warm_start: clone the captured takes' moves first (when takes are given to :meth:`fit`).
+        clone_steps: Adam steps of that cloning.
+        curriculum: share of the budget over which layouts widen from the middle to the edges.
+        train_seconds: the budget when none is given.
+        seed: seed of the networks, the layouts and the sampling.
     """
 
     learns = True
     kind = "pg"
-    default_gamma = 0.99
 
-    def __init__(self, discrete: bool = False, hidden: int = 64, lr: float = 3e-3, gamma: float | None = None,
-                 batch: int = 16, max_moves: int = 10, train_seconds: float = 60.0, seed: int = 0):
+    def __init__(self, discrete: bool = False, hidden: int = 64, lr: float = 1e-3, gamma: float = 1.0,
+                 batch: int = 64, max_moves: int = 10, entropy: float = 0.003, warm_start: bool = True,
+                 clone_steps: int = 400, curriculum: float = 0.3, train_seconds: float = 60.0, seed: int = 0):
         self.discrete = bool(discrete)
-        self.hidden, self.lr = int(hidden), float(lr)
-        self.gamma = float(self.default_gamma if gamma is None else gamma)
+        self.hidden, self.lr, self.gamma = int(hidden), float(lr), float(gamma)
         self.batch, self.max_moves = int(batch), int(max_moves)
-        self.train_seconds, self.seed = float(train_seconds), int(seed)
+        self.entropy, self.warm_start, self.clone_steps = float(entropy), bool(warm_start), int(clone_steps)
+        self.curriculum, self.train_seconds, self.seed = float(curriculum), float(train_seconds), int(seed)
+        if self.batch < 2 or self.max_moves < 1:
+            raise InputError(f"batch={batch}, max_moves={max_moves}: expected batch >= 2 and max_moves >= 1")
         self.name = f"{self.kind}-{'discrete' if discrete else 'continuous'}"
-        self.policy = None
+        self.policy = self.value = None
         self.curve: list[dict] = []
-        self._model_id = None
+        self.cloned: dict = {}
 
-    def make_env(self, model, sim) -> TimeLimit:
-        env = Slide2DEnv(action=model.action, progress=model, discrete=self.discrete, speed=sim.speed,
-                         table=sim.table.extent, block_size=sim.block_size, fps=sim.fps)
-        return TimeLimit(env, max_episode_steps=self.max_moves)
-
-    def build(self, env) -> None:
+    # ------------------------------------------------------------------ networks
+    def build(self, block_size: float) -> None:
         import torch
 
-        from lfo.agents.policy_nets import CategoricalPolicy, GaussianPolicy, mlp
+        from lfo.agents.policy_nets import CategoricalPolicy, SquashedGaussianPolicy, mlp
 
         torch.manual_seed(self.seed)
-        n_obs = env.observation_space.shape[0]
-        if self.discrete:
-            self.policy = CategoricalPolicy(n_obs, env.action_space.n, self.hidden)
-        else:
-            self.policy = GaussianPolicy(n_obs, env.action_space.shape[0], self.hidden)
-        self.value = mlp(n_obs, 1, self.hidden)
+        _, act = frame.single_spaces(self.discrete, block_size)
+        self.policy = CategoricalPolicy(frame.OBS_DIM, act.n, self.hidden) if self.discrete else \
+            SquashedGaussianPolicy(frame.OBS_DIM, 3, self.hidden)
+        self.value = mlp(frame.OBS_DIM, 1, self.hidden)
 
-    def fit(self, model, sim, seconds: float | None = None, max_episodes: int | None = None,
-            progress_bar: bool = False) -> list[dict]:
-        """Train on the env with ``model``'s reward for ``seconds``; return the average-return curve."""
+    def act(self, obs: np.ndarray, sample: bool = False, generator=None) -> tuple[np.ndarray, np.ndarray]:
+        """Moves for a batch of observations: (the env's moves, what the rollout keeps: ``u`` or cells)."""
+        import torch
+
+        with torch.no_grad():
+            o = torch.as_tensor(np.asarray(obs, np.float32))
+            if not sample:
+                a = self.policy.mode(o)
+                return a.numpy(), a.numpy()
+            u = self.policy.sample(o)
+            return self.policy.squash(u).numpy(), u.numpy()
+
+    # ------------------------------------------------------------------ training
+    def make_vector_env(self, model, sim, n: int, autoreset: bool = False, layouts=None):
+        from lfo.envs.slide2d_vector import Slide2DVectorEnv
+
+        return Slide2DVectorEnv(n, progress=model, discrete=self.discrete, max_moves=self.max_moves,
+                                speed=sim.speed, table=sim.table.extent, block_size=sim.block_size, fps=sim.fps,
+                                autoreset=autoreset, layouts=layouts)
+
+    def rollout(self, env, seed: int) -> Rollout:
+        """One lock-step batch of episodes, sampling from the policy."""
+        import torch
+
+        obs, _ = env.reset(seed=seed)
+        keep = {"obs": [], "u": [], "reward": [], "alive": []}
+        for _ in range(self.max_moves):
+            alive = ~env.done
+            if not alive.any():
+                break
+            moves, u = self.act(obs, sample=True)
+            keep["obs"].append(obs)
+            keep["u"].append(u)
+            keep["alive"].append(alive.astype(np.float32))
+            obs, reward, _, _, _ = env.step(moves)
+            keep["reward"].append(reward.astype(np.float32))
+        t = {k: torch.as_tensor(np.stack(v)) for k, v in keep.items()}
+        return Rollout(t["obs"], t["u"], t["reward"], t["alive"], env.progress.copy())
+
+    def loss(self, ro: Rollout) -> tuple[torch.Tensor, dict]:
+        """The policy + value loss of one rollout, and figures to log."""
+        raise NotImplementedError(f"{type(self).__name__} must implement loss()")
+
+    def policy_terms(self, ro: Rollout, adv: torch.Tensor) -> tuple[torch.Tensor, dict]:
+        """``-mean(log pi * normalised advantage) - entropy * mean(H)`` over the live moves."""
+        m = ro.alive.bool()
+        a = adv[m]
+        a = (a - a.mean()) / (a.std() + 1e-6)
+        logp = self.policy.log_prob(ro.obs[m], ro.u[m])
+        ent = self.policy.entropy(ro.obs[m]).mean()
+        return -(logp * a).mean() - self.entropy * ent, {"entropy": float(ent.detach())}
+
+    def fit(self, model, sim, seconds: float | None = None, max_updates: int | None = None,
+            progress_bar: bool = False, demonstrations=None, tb_dir=None, checkpoint=None) -> list[dict]:
+        """Train for ``seconds`` (or ``max_updates``) on ``model``'s reward; return the curve.
+
+        ``demonstrations``: captured takes to warm-start from (those of the model's action are used).
+        ``checkpoint``: a file written every few updates; if it exists, training resumes from it.
+        The curriculum follows the share of ``max_updates`` done when it is given (so a run is the
+        same on any machine), else the share of ``seconds`` spent.
+        """
         import torch
 
         torch.set_num_threads(1)
-        env = self.make_env(model, sim)
-        self.build(env)
-        self.curve = self.train(env, float(seconds if seconds is not None else self.train_seconds), max_episodes,
-                                progress_bar)
-        self._model_id = id(model)
-        return self.curve
-
-    def train(self, env, seconds: float, max_episodes: int | None, progress_bar: bool) -> list[dict]:
-        """Updates of ``batch`` sampled episodes each, one Adam step on :meth:`loss` per update,
-        until ``seconds`` (or ``max_episodes``); returns the average-return curve."""
-        import torch
-
+        budget = float(seconds if seconds is not None else self.train_seconds)
+        self.build(sim.block_size)
         opt = torch.optim.Adam([*self.policy.parameters(), *self.value.parameters()], lr=self.lr)
-        curve, episodes, t0 = [], 0, time.perf_counter()
-        bar = tqdm(total=round(seconds), desc=self.name, unit="s", disable=not progress_bar, leave=False)
-        while time.perf_counter() - t0 < seconds and (max_episodes is None or episodes < max_episodes):
-            episodes_batch = []
-            for _ in range(self.batch):
-                episodes_batch.append(rollout(self, env, seed=self.seed * 1_000_003 + episodes))
-                episodes += 1
-            loss = self.loss(episodes_batch)
+        updates, spent, self.curve = 0, 0.0, []
+        ckpt = Path(checkpoint) if checkpoint is not None else None
+        if ckpt is not None and ckpt.is_file():
+            updates, spent = self._resume(ckpt, opt)
+        elif self.warm_start and demonstrations:
+            from lfo.agents.warm_start import clone_takes
+
+            self.cloned = clone_takes(self, demonstrations, model, sim)
+        env = self.make_vector_env(model, sim, self.batch)
+        writer = _writer(tb_dir, self.name)
+        t0 = time.perf_counter() - spent
+        bar = tqdm(total=round(budget), initial=min(round(spent), round(budget)), desc=self.name, unit="s",
+                   disable=not progress_bar, leave=False)
+        while time.perf_counter() - t0 < budget and (max_updates is None or updates < max_updates):
+            done = updates / max_updates if max_updates else (time.perf_counter() - t0) / budget
+            env.spread = min(1.0, done / max(self.curriculum, 1e-9))
+            ro = self.rollout(env, seed=self.seed * 1_000_003 + updates)
+            loss, logs = self.loss(ro)
             opt.zero_grad()
             loss.backward()
+            torch.nn.utils.clip_grad_norm_([*self.policy.parameters(), *self.value.parameters()], 1.0)
             opt.step()
-            curve.append({"episodes": episodes, "seconds": round(time.perf_counter() - t0, 3),
-                          "return": float(np.mean([sum(tr["rew"]) for tr in episodes_batch]))})
+            updates += 1
+            row = {"update": updates, "episodes": updates * self.batch,
+                   "seconds": round(time.perf_counter() - t0, 3),
+                   "return": float((ro.reward * ro.alive).sum(0).mean()),
+                   "final_progress": float(np.mean(ro.final)), **logs}
+            self.curve.append(row)
+            if writer is not None:
+                for k, v in row.items():
+                    if k not in ("update", "episodes"):
+                        writer.add_scalar(f"{self.name}/{k}", v, row["episodes"])
+            if ckpt is not None and updates % 10 == 0:
+                self._checkpoint(ckpt, opt, updates, row["seconds"])
             bar.n = min(round(time.perf_counter() - t0), bar.total)
             bar.refresh()
         bar.close()
-        return curve
+        if writer is not None:
+            writer.close()
+        if ckpt is not None:
+            self._checkpoint(ckpt, opt, updates, round(time.perf_counter() - t0, 3))
+        return self.curve
 
-    def loss(self, episodes: list[dict]) -> torch.Tensor:
-        """The policy + value loss of one batch of :func:`rollout` episodes."""
-        raise NotImplementedError(f"{type(self).__name__} must implement loss()")
-
-    def act(self, obs: np.ndarray, sample: bool = True):
-        """One action (and its log-probability tensor when sampling)."""
+    def _checkpoint(self, path: Path, opt, updates: int, seconds: float) -> None:
         import torch
 
-        o = torch.as_tensor(obs, dtype=torch.float32)
-        if not sample:
-            with torch.no_grad():
-                a = self.policy.mode(o)
-            return (int(a) if self.discrete else a.numpy()), None
-        d = self.policy.dist(o)
-        a = d.sample()
-        return (int(a) if self.discrete else a.numpy()), d.log_prob(a)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic.atomic_path(path) as tmp:
+            torch.save({"policy": self.policy.state_dict(), "value": self.value.state_dict(),
+                        "optim": opt.state_dict(), "updates": updates, "seconds": seconds,
+                        "curve": self.curve, "cloned": self.cloned, "torch_rng": torch.get_rng_state()}, tmp)
+
+    def _resume(self, path: Path, opt) -> tuple[int, float]:
+        import torch
+
+        try:
+            ck = torch.load(path, map_location="cpu", weights_only=False)
+            self.policy.load_state_dict(ck["policy"])
+            self.value.load_state_dict(ck["value"])
+            opt.load_state_dict(ck["optim"])
+        except Exception as exc:  # a checkpoint of another agent, or a damaged file
+            raise InputError(f"cannot resume from this checkpoint: {str(exc).splitlines()[0]}", path) from None
+        torch.set_rng_state(ck["torch_rng"])
+        self.curve, self.cloned = list(ck["curve"]), dict(ck.get("cloned") or {})
+        return int(ck["updates"]), float(ck["seconds"])
+
+    # ------------------------------------------------------------------ performing
+    def _ready(self) -> None:
+        if self.policy is None:
+            raise InputError(f"{self.name}: no trained policy; train it with `python -m lfo.train` (its "
+                             f"policies/ folder) or call fit() first")
+
+    def moves(self, obs: np.ndarray, refused: np.ndarray) -> np.ndarray:
+        """How a trained policy acts: its most likely move, except after a refused move, where
+        the same scene would ask for the same move again: there a move is drawn from the policy."""
+        moves, _ = self.act(obs)
+        if np.any(refused):
+            drawn, _ = self.act(obs, sample=True)
+            moves = np.where(np.reshape(refused, (-1,) + (1,) * (moves.ndim - 1)), drawn, moves)
+        return moves
 
     def perform(self, layout, model, sim, rng, time_budget=None):
-        """Run the trained policy's most likely action per move (trains first if untrained)."""
-        if self.policy is None or self._model_id != id(model):
-            self.fit(model, sim)
+        """Perform one layout: the policy's most likely move each step (``StaticFrame(Slide2D-v1)``)."""
+        return self.perform_many([layout], model, sim, rng, time_budget)[0]
+
+    def perform_many(self, layouts, model, sim, rng=None, time_budget=None) -> list:
+        """Perform every layout at once in the vector env (one policy pass and one model call a move).
+
+        An episode ends as in training, at the progress threshold or after ``max_moves`` moves,
+        and also after two refused moves in a row (:meth:`moves` says how a move is chosen): a
+        policy that asks twice for a move into B or off the table holds the scene it wants. Each demonstration's time is the batch's over its size.
+        """
+        import torch
+
+        self._ready()
         t0 = time.perf_counter()
-        env = self.make_env(model, sim)
-        obs, info = env.reset(seed=int(rng.integers(2**31)), options={"layout": layout})
-        stalls = 0
-        while True:
-            a, _ = self.act(obs, sample=False)
-            obs, r, term, trunc, info = env.step(a)
-            stalls = stalls + 1 if info["progress_gain"] <= 1e-4 else 0
-            if term or trunc or stalls >= 2 or (time_budget and time.perf_counter() - t0 > time_budget):
-                break
-        return env.unwrapped.demonstration(self.name, seconds=round(time.perf_counter() - t0, 6))
+        env = self.make_vector_env(model, sim, len(layouts))
+        obs, _ = env.reset(options={"layouts": list(layouts)})
+        refusals = np.zeros(len(layouts), int)
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(self.seed)
+            while not env.done.all():
+                obs, _, _, _, _ = env.step(self.moves(obs, env.refused))
+                refusals = np.where(env.refused, refusals + 1, 0)
+                env.done |= refusals >= 2
+                if time_budget and time.perf_counter() - t0 > time_budget * len(layouts):
+                    break
+        each = round((time.perf_counter() - t0) / len(layouts), 6)
+        return [env.demonstration(i, self.name, seconds=each) for i in range(len(layouts))]
+
+    def perform_in_physics(self, layout, model, table, render: bool = False):
+        """Closed loop in ``lfo/Slide3D-v1``: each move chosen from the pose physics reached."""
+        from lfo.envs.slide3d_v1 import Slide3DEnv
+
+        self._ready()
+        t0 = time.perf_counter()
+        env = frame.StaticFrame(Slide3DEnv(progress=model, discrete=self.discrete, speed=getattr(model, "speed", None),
+                                           table=table.extent, block_size=table.block_size), self.max_moves)
+        import torch
+
+        try:
+            obs, _ = env.reset(options={"layout": layout})
+            done, refusals = False, 0
+            with torch.random.fork_rng(devices=[]):
+                torch.manual_seed(self.seed)
+                while not done:
+                    move = self.moves(obs[None], [obs[-1] > 0.5])
+                    obs, _, term, trunc, info = env.step(move[0])
+                    refusals = 0 if info["ok"] else refusals + 1
+                    done = term or trunc or refusals >= 2
+            return env.unwrapped.demonstration(self.name, seconds=round(time.perf_counter() - t0, 4))
+        finally:
+            env.close()
 
     def state_dict(self) -> dict:
         """Policy and value weights (for ``torch.save``; load with ``weights_only=True``)."""
         return {"policy": self.policy.state_dict(), "value": self.value.state_dict()}
 
 
-def rollout(agent: PolicyAgent, env, seed: int):
-    """One sampled episode: lists of obs, log-probs, rewards, next obs, terminated flags."""
-    obs, _ = env.reset(seed=seed)
-    traj = {"obs": [], "logp": [], "rew": [], "next": [], "term": []}
-    done = False
-    while not done:
-        a, logp = agent.act(obs, sample=True)
-        nxt, r, term, trunc, _ = env.step(a)
-        traj["obs"].append(obs)
-        traj["logp"].append(logp)
-        traj["rew"].append(r)
-        traj["next"].append(nxt)
-        traj["term"].append(term)
-        obs, done = nxt, term or trunc
-    return traj
+def _writer(tb_dir, name: str):
+    if tb_dir is None:
+        return None
+    from torch.utils.tensorboard import SummaryWriter
+
+    return SummaryWriter(str(Path(tb_dir) / name))
 
 
 def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
-    """Load weights saved from :meth:`PolicyAgent.state_dict` into ``agent`` for ``model``."""
+    """Load weights saved by :func:`save_policy` into ``agent`` (its networks built to fit)."""
     import torch
 
     from lfo.utils.weights_file import check_weights_file
 
     check_weights_file(path)  # a mapping of finite tensors (a truncated or NaN file refused here)
-    env = agent.make_env(model, sim)
-    agent.build(env)
+    agent.build(sim.block_size)
     try:
         sd = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for a truncated or corrupt file
@@ -189,8 +340,24 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
         agent.value.load_state_dict(sd["value"])
     except RuntimeError as exc:
         raise InputError(f"policy does not fit the agent: {str(exc).splitlines()[0]}", path) from None
-    agent._model_id = id(model)
     return agent
+
+
+def load_saved_policy(agent_name: str, path: Path, params: dict, model, sim) -> PolicyAgent:
+    """The agent ``agent_name`` rebuilt as it was saved (its ``.json`` shape over ``params``) with its weights."""
+    from lfo import agents as registry
+
+    meta = {}
+    info = Path(path).with_suffix(".json")
+    if info.is_file():
+        from lfo.core.limits import read_json
+
+        meta = read_json(info)
+        if not isinstance(meta, dict) or meta.get("format", POLICY_FORMAT) != POLICY_FORMAT:
+            raise InputError(f"not a saved policy's description (expected format {POLICY_FORMAT})", info)
+    shape = {k: meta[k] for k in ("hidden", "max_moves") if isinstance(meta.get(k), int) and 1 <= meta[k] <= 4096}
+    agent = registry.make(agent_name, **{**dict(params), **shape})
+    return load_policy(agent, path, model, sim)
 
 
 def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
@@ -200,5 +367,7 @@ def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     with atomic.atomic_path(folder / f"{name}.pt") as tmp:
         torch.save(agent.state_dict(), tmp)
-    atomic.write_json(folder / f"{name}.json", {"agent": name, "discrete": agent.discrete, "hidden": agent.hidden,
-                                                 "max_moves": agent.max_moves, "seed": agent.seed})
+    atomic.write_json(folder / f"{name}.json", {
+        "format": POLICY_FORMAT, "agent": name, "discrete": agent.discrete, "hidden": agent.hidden,
+        "max_moves": agent.max_moves, "seed": agent.seed, "observation": f"lfo.envs.static_frame ({frame.OBS_DIM})",
+        "reach_block_sizes": frame.REACH, "updates": len(agent.curve), "cloned": agent.cloned})

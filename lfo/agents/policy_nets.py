@@ -19,20 +19,39 @@ def mlp(n_in: int, n_out: int, hidden: int = 64) -> nn.Sequential:
     return net
 
 
-class GaussianPolicy(nn.Module):
-    """Mean ``tanh(mlp(obs))`` in [-1, 1]^3, a learned state-independent log std."""
+class SquashedGaussianPolicy(nn.Module):
+    """A Gaussian on ``u`` squashed by ``tanh`` into the [-1, 1]^n move box (as SAC's actor).
 
-    def __init__(self, n_obs: int, n_act: int, hidden: int = 64, log_std: float = math.log(0.4)):
+    The rollouts keep the unsquashed sample ``u``: its log-probability under the Gaussian, less
+    ``sum log(1 - tanh(u)^2)``, is the log-probability of the move ``tanh(u)``. The log std is
+    learned and state-independent.
+    """
+
+    def __init__(self, n_obs: int, n_act: int, hidden: int = 64, log_std: float = math.log(0.25)):
         super().__init__()
         self.mu = mlp(n_obs, n_act, hidden)
         self.log_std = nn.Parameter(torch.full((n_act,), log_std))
 
     def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
-        return torch.distributions.Independent(torch.distributions.Normal(torch.tanh(self.mu(obs)),
-                                                                          self.log_std.exp()), 1)
+        """The Gaussian on the unsquashed ``u``."""
+        std = self.log_std.clamp(-5.0, 1.0).exp()
+        return torch.distributions.Independent(torch.distributions.Normal(self.mu(obs), std), 1)
+
+    def log_prob(self, obs: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).log_prob(u) - torch.log1p(-torch.tanh(u) ** 2 + 1e-6).sum(-1)
+
+    def sample(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).sample()
+
+    @staticmethod
+    def squash(u: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(u)
 
     def mode(self, obs: torch.Tensor) -> torch.Tensor:
         return torch.tanh(self.mu(obs))
+
+    def entropy(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).entropy()
 
 
 class CategoricalPolicy(nn.Module):
@@ -45,5 +64,18 @@ class CategoricalPolicy(nn.Module):
     def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
         return torch.distributions.Categorical(logits=self.logits(obs))
 
+    def log_prob(self, obs: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).log_prob(a)
+
+    def sample(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).sample()
+
+    @staticmethod
+    def squash(a: torch.Tensor) -> torch.Tensor:
+        return a
+
     def mode(self, obs: torch.Tensor) -> torch.Tensor:
         return self.logits(obs).argmax(-1)
+
+    def entropy(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.dist(obs).entropy()

@@ -1,20 +1,17 @@
-"""REINFORCE with a learned baseline: Gaussian policy (continuous) or categorical (discrete).
+"""REINFORCE with a learned baseline, on lock-step batches of episodes.
 
-Per update: sample ``batch`` episodes in ``lfo/Slide2D-v1``, compute each step's discounted
-return-to-go ``G_t``, and take one Adam step on
+Per update (:class:`~lfo.agents.policy.Rollout` of ``batch`` episodes of ``max_moves`` moves):
 
-    loss = -mean(log pi(a_t | s_t) * (G_t - V(s_t))) + 0.5 * mean((V(s_t) - G_t)^2)
+    G_t  = sum_{k >= t} gamma^(k - t) r_k            (the return still to come, per episode)
+    A_t  = G_t - V(s_t)                              (normalised over the batch's live moves)
+    loss = -mean(log pi(a_t | s_t) A_t) - entropy * mean(H[pi(. | s_t)]) + 0.5 mean((V(s_t) - G_t)^2)
 
-with the advantage normalised over the batch (the baseline only reduces variance).
-
-The discount defaults to 0.5: the reward is a progress *gain*, so the sum of later gains is
-mostly decided by the last move, and a long Monte-Carlo return buries each move's own effect
-in the noise of the moves after it (measured on "closer": flat curves at 0.99, rising at 0.5).
+With ``gamma`` = 1 the rewards (progress gains) telescope: ``G_t`` is the progress the episode
+still gains after move t, so the policy is pushed towards what ends highest, and the baseline
+(which sees the move count and the progress so far) takes out what the state already decides.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from lfo.agents.policy import PolicyAgent
 
@@ -23,23 +20,17 @@ class ReinforceAgent(PolicyAgent):
     """Monte-Carlo policy gradient with a learned state-value baseline."""
 
     kind = "reinforce"
-    default_gamma = 0.5
 
-    def loss(self, episodes):
+    def loss(self, ro):
         import torch
 
-        obs, logps, returns = [], [], []
-        for tr in episodes:
-            g, rtg = 0.0, []
-            for r in reversed(tr["rew"]):
-                g = r + self.gamma * g
-                rtg.append(g)
-            returns += rtg[::-1]
-            obs += tr["obs"]
-            logps += tr["logp"]
-        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32)
-        g = torch.as_tensor(returns, dtype=torch.float32)
-        v = self.value(o).squeeze(-1)
-        adv = (g - v).detach()
-        adv = (adv - adv.mean()) / (adv.std() + 1e-6)
-        return -(torch.stack(logps) * adv).mean() + 0.5 * ((v - g) ** 2).mean()
+        g = torch.zeros_like(ro.reward)
+        run = torch.zeros_like(ro.reward[0])
+        for t in reversed(range(len(ro.reward))):
+            run = ro.reward[t] + self.gamma * run * ro.alive[t]
+            g[t] = run
+        v = self.value(ro.obs).squeeze(-1)
+        pi_loss, logs = self.policy_terms(ro, (g - v).detach())
+        m = ro.alive.bool()
+        v_loss = 0.5 * ((v - g)[m] ** 2).mean()
+        return pi_loss + v_loss, {**logs, "value_loss": float(v_loss.detach())}

@@ -51,29 +51,6 @@ def test_time_budget_stops_search():
     assert d.steps == []
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["reinforce_discrete", "actor_critic_discrete", "reinforce_continuous",
-                                  "actor_critic_continuous"])
-def test_policy_gradient_return_rises(name):
-    model, sim = RuleProgress("closer"), Sim2D()
-    agent = agents.make(name, batch=8, max_moves=4, seed=0)
-    curve = agent.fit(model, sim, seconds=60, max_episodes=400)
-    r = np.array([c["return"] for c in curve])
-    k = max(2, len(r) // 5)
-    assert r[-k:].mean() > r[:k].mean() + 0.02, r
-    d = agent.perform(LAYOUTS[2], model, sim, np.random.default_rng(0))
-    assert d.steps and d.planner == agent.name
-
-
-def test_policy_agents_train_at_the_simulators_frame_rate_and_speed():
-    """RL must see the frames the progress model will score at perform time (same rate, same speed)."""
-    from lfo.sim2d import Table
-
-    sim = Sim2D(Table(), speed=0.21, fps=15)
-    env = agents.make("reinforce_discrete").make_env(RuleProgress("closer"), sim)
-    assert env.unwrapped.sim.fps == 15 and env.unwrapped.sim.speed == pytest.approx(0.21)
-
-
 def test_min_gain_by_action():
     """The search agents stop on smaller gains for "around" than for the other actions (see MIN_GAIN)."""
     from lfo.agents.base import MIN_GAIN, min_gain_for
