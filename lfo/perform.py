@@ -1,18 +1,24 @@
 """``python -m lfo.perform task=around configs=FILE out=DIR [agent=NAME]``: perform an action.
 
 The agent performs the task on each configuration of an ``lfo.configs/1`` file (or on ``n``
-random layouts from ``seed``): it plans in the 2-D simulator and, with ``sim=3d``, each step
-is then slid by the hand in MuJoCo physics (``to`` = the pose physics reached, ``frames`` =
+random layouts from ``seed``). A search agent plans in the 2-D simulator and, with ``sim=3d``,
+each step is then slid by the hand in MuJoCo physics (``to`` = the pose physics reached, ``frames`` =
 what the camera saw), with the trained progress function of
 ``artifacts/<task>/progress`` as its reward (``reward=rules`` uses the geometric
 ``RuleProgress`` instead), and writes ``DIR/trajectories.json`` (``lfo.trajectory/1``, one per
 configuration, each with the wall time it took in ``seconds``).
+
+A policy agent (``agent=actor_critic_continuous`` and the other policy-gradient agents) acts with
+the policy ``lfo.train`` saved in ``artifacts/<task>/policies/`` -- it is never trained here; a
+clear error says so if there is none -- and with ``sim=3d`` it acts closed-loop in
+``lfo/Slide3D-v1``, choosing each move from the pose physics reached.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from lfo.agents import agent_class
 from lfo.core.actions import parse_action
 from lfo.core.demonstration import save_trajectories
 from lfo.pipeline.artifacts import artifacts_dir
@@ -23,6 +29,7 @@ from lfo.pipeline.perform import (
     layouts_for,
     load_progress,
     perform_layouts,
+    policy_file,
     read_layouts,
 )
 from lfo.utils.errors import InputError
@@ -38,18 +45,19 @@ def main(cfg) -> int:
     artifacts = artifacts_dir(cfg.artifacts, cfg.task.name).resolve()
     agent_name, params = agent_choice(cfg)
     configs = read_layouts(cfg)  # bad layouts are refused before torch or the model is loaded
-    saved = artifacts / "policies" / f"{agent_name}.pt"
-    if saved.is_file():  # and a damaged saved policy too
+    learns = agent_class(agent_name)[0].learns
+    if learns:  # a missing or damaged saved policy is refused before the model is loaded
         from lfo.utils.weights_file import check_weights_file
 
-        check_weights_file(saved)
+        check_weights_file(policy_file(artifacts / "policies", agent_name))
     set_threads(cfg.get("threads", 1))
     model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     table, layouts = layouts_for(cfg, model, configs)
     demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
                             float(cfg.time_budget) if cfg.time_budget else None,
-                            float(cfg.speed) if cfg.speed else None, artifacts / "policies")
-    if str(cfg.sim) == "3d":
+                            float(cfg.speed) if cfg.speed else None, artifacts / "policies",
+                            physics=learns and str(cfg.sim) == "3d")
+    if str(cfg.sim) == "3d" and not learns:
         demos = execute_in_physics(demos, table)
     save_trajectories(out / "trajectories.json", demos)
     print(f"{len(demos)} demonstrations of {action!r} by {agent_name} -> {out / 'trajectories.json'}")

@@ -134,12 +134,18 @@ def report_markdown(report: dict) -> str:
     rl = {k: e for k, e in report["agents"].items() if e.get("curve")}
     if rl:
         lines += ["## Search vs policy gradient", "",
-                  "| agent | training s | episodes | first-tenth return | last-tenth return |", "|---|---|---|---|---|"]
+                  "Each policy is cloned from the captured takes' moves first (warm start), then trained by "
+                  "policy gradient on the learned reward; the return is the progress an episode gains "
+                  "(sampled moves, training layouts).", "",
+                  "| agent | warm start: takes / moves | training s | episodes | first-tenth return | "
+                  "last-tenth return | rise |", "|---|---|---|---|---|---|---|"]
         for e in rl.values():
             r = [c["return"] for c in e["curve"]]
             k = max(1, len(r) // 10)
-            lines.append(f"| {e['name']} | {e['train_seconds']:.0f} | {e['curve'][-1]['episodes']} | "
-                         f"{np.mean(r[:k]):.3f} | {np.mean(r[-k:]):.3f} |")
+            ws = e.get("warm_start") or {}
+            ws_s = f"{ws['takes']} / {ws['moves']}" if ws.get("takes") else "none"
+            lines.append(f"| {e['name']} | {ws_s} | {e['train_seconds']:.0f} | {e['curve'][-1]['episodes']} | "
+                         f"{np.mean(r[:k]):.3f} | {np.mean(r[-k:]):.3f} | {np.mean(r[-k:]) - np.mean(r[:k]):+.3f} |")
         lines.append("")
     if report.get("generalisation"):
         lines += ["## The progress model beyond its performer", "",

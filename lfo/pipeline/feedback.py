@@ -104,7 +104,7 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
     table = Table(tuple(demos[0].table), float(demos[0].block_size))
     layouts = [Layout(np.asarray(d.start, dtype=float), d.moving) for d in demos]
     performed = perform_layouts(action, agent_name, dict(agent_params or {}), layouts, table, model, seed,
-                                time_budget, None, None, progress_bar=progress_bar)
+                                time_budget, None, artifacts / "policies", progress_bar=progress_bar)
     view = view or Counter(c["view"] or "topdown" for c in olds).most_common(1)[0][0]
     out = out or artifacts / f"clips-{new_version}"
     rendered = render_batch(action, out, performed, model, new_version, view, inset, sim, width, height,

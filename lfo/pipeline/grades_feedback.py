@@ -164,8 +164,8 @@ def _render(ratings, model, artifacts: Path, version: str, seed: int, opts: dict
     table = Table(tuple(demos[0].table), float(demos[0].block_size))
     layouts = [Layout(np.asarray(d.start, dtype=float), d.moving) for d in demos]
     performed = perform_layouts(model.action, opts.get("agent", "greedy_continuous"), dict(opts.get("params") or {}),
-                                layouts, table, model, seed, opts.get("time_budget", 5.0), None, None,
-                                progress_bar=progress_bar)
+                                layouts, table, model, seed, opts.get("time_budget", 5.0), None,
+                                artifacts / "policies", progress_bar=progress_bar)
     out = artifacts / f"clips-{version}"
     render_batch(model.action, out, performed, model, version, opts.get("view", "topdown"), opts.get("inset", True),
                  opts.get("sim", "2d"), opts.get("width", 640), opts.get("height", 480), progress_bar=progress_bar)

@@ -38,21 +38,34 @@ def load_progress(action: str, artifacts: Path, reward: str = "model", version: 
     return model
 
 
+def policy_file(policies: Path | None, agent_name: str) -> Path:
+    """The saved policy a policy agent performs with; InputError saying how to train one if there is none."""
+    saved = Path(policies or "policies") / f"{agent_name}.pt"
+    if not saved.is_file():
+        raise InputError(f"no trained policy for agent {agent_name!r} at {saved}; train it first: "
+                         f"`python -m lfo.train task=<action> agents.agents=[{agent_name}]`")
+    return saved
+
+
 def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, table: Table, model,
                     seed: int = 0, time_budget: float | None = 5.0, speed: float | None = None,
-                    policies: Path | None = None, progress_bar: bool = True) -> list:
-    """Let one agent perform every layout; return the demonstrations."""
+                    policies: Path | None = None, progress_bar: bool = True, physics: bool = False) -> list:
+    """Let one agent perform every layout; return the demonstrations.
+
+    A policy agent acts with its saved policy (``policies/<agent>.pt``, never trained here), all
+    layouts at once; with ``physics`` it acts closed-loop in ``lfo/Slide3D-v1``, each move chosen
+    from the pose physics reached. A search agent plans each layout in 2-D.
+    """
     agent = agent_registry.make(agent_name, **agent_params)
     sim = Sim2D(table, speed=speed or getattr(model, "speed", None))
     if agent.learns:
-        from lfo.agents.policy import load_policy
+        from lfo.agents.policy import load_saved_policy
 
-        saved = policies / f"{agent_name}.pt" if policies is not None else None
-        if saved is not None and saved.is_file():
-            load_policy(agent, saved, model, sim)
-        else:
-            agent.seed = seed
-            agent.fit(model, sim, progress_bar=progress_bar)
+        agent = load_saved_policy(agent_name, policy_file(policies, agent_name), agent_params, model, sim)
+        if physics:
+            return [agent.perform_in_physics(layout, model, table)
+                    for layout in tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar)]
+        return agent.perform_many(layouts, model, sim, time_budget=time_budget)
     rng = np.random.default_rng(seed)
     demos = []
     for layout in tqdm(layouts, desc=f"perform {action}", disable=not progress_bar or len(layouts) < 5):

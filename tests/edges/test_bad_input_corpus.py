@@ -154,6 +154,7 @@ CASES = [
     Case("score 0-byte model.pt", lambda d: ["lfo.score", "task=around", f"trajectories={traj(d)}", f"artifacts={model_folder(d, b'')}"]),
     Case("score NaN model.pt", lambda d: ["lfo.score", "task=around", f"trajectories={traj(d)}", f"artifacts={model_folder(d, None)}"]),
     Case("perform truncated policy", lambda d: [*P[:3], "agent=reinforce_continuous", "out=o", f"artifacts={truncated_policy(d)}", "n=1"]),
+    Case("perform untrained policy", lambda d: [*P[:3], "agent=actor_critic_discrete", "out=o", "artifacts=nothing", "n=1"]),
     Case("capture table at 1e308", lambda d: ["lfo.capture", f"path={session(d, huge_table)}", "out=demos.json"]),
     Case("qsr table 1e308", lambda d: ["lfo.qsr", f"trajectories={traj(d, table=[-1e308, -1, 1e308, 1])}"]),
     # 3. nonsense accepted before
@@ -259,7 +260,8 @@ EXPECT = {
     'qsr "block_size": "big"': r"block_size: expected a number, got 'big'",
     "perform n=abc": r"n=abc", "perform speed=fast": r"speed=fast", "render n=abc": r"n=abc", "synth n=abc": r"n=abc",
     "score 0-byte model.pt": r"model\.pt: unreadable weights", "score NaN model.pt": r"NaN",
-    "perform truncated policy": r"reinforce_continuous\.pt: unreadable weights", "capture table at 1e308": r"beyond 100 m",
+    "perform truncated policy": r"reinforce_continuous\.pt: unreadable weights",
+    "perform untrained policy": r"no trained policy for agent 'actor_critic_discrete' at .*actor_critic_discrete\.pt; train it first", "capture table at 1e308": r"beyond 100 m",
     "qsr table 1e308": r"table: -1e\+308 is outside", "perform overlapping blocks": r"the blocks overlap",
     "perform block 5 m off the table": r"off the table", "perform block_size 100": r"block_size: 100 is outside",
     "perform block_size 0": r"block_size: 0 is outside", "render overlapping blocks": r"the blocks overlap",

@@ -1,11 +1,13 @@
 """The agents stage of ``lfo.train``: every agent performs fixed-seed layouts; report, plots, clips.
 
 ``run_agents_stage(action, progress_model, cfg, out_dir, seed)`` trains the policy-gradient
-agents on ``lfo/Slide2D-v1`` with the progress model's reward, lets every agent perform the same
+agents (:mod:`lfo.agents.policy`: warm-started from the captured takes, then in the vectorised
+``lfo/Slide2DStatic-v1`` with the progress model's reward), lets every agent perform the same
 30 random layouts (from a seed stream no training ever draws from), grades each demonstration
 with the rule-based evaluator and the progress model, times it, and writes into ``out_dir``:
 ``report.json``, ``report.md``, ``plots/*.png``, ``trajectories/<agent>.json``,
-``policies/<agent>.pt`` and ``clips/`` (top-down MP4s and an ``lfo.clips/1`` ``manifest.json``).
+``policies/<agent>.pt`` (with ``.json`` and the resumable ``.ckpt``), ``tb/agents/`` (TensorBoard
+curves) and ``clips/`` (top-down MP4s and an ``lfo.clips/1`` ``manifest.json``).
 """
 
 from __future__ import annotations
@@ -36,7 +38,8 @@ class AgentsStageConfig:
     agents: list = field(default_factory=agent_registry.names)  # the agents that perform (and the default one)
     n_layouts: int = 30  # unseen random layouts every agent performs
     time_budget: float = 5.0  # seconds per demonstration
-    train_seconds: float = 60.0  # training budget of each policy-gradient agent
+    train_seconds: float = 10.0  # training budget of each policy agent (the main job's; 180 is the full training)
+    resume: bool = False  # go on from the policies' checkpoints (policies/<agent>.ckpt) of an interrupted run
     clips: int = 3  # top-down clips of the default agent
     clips_per_agent: int = 1  # clips of every other agent
     speed: Optional[float] = None  # m/s; null = the progress model's (measured from the captures) or the default
@@ -86,18 +89,25 @@ def run_agents_stage(action: str, progress_model, cfg: AgentsStageConfig | Mappi
     results, curves, demos_by_agent = {}, {}, {}
     for name, agent in built.items():
         entry: dict = {"name": agent.name}
+        rng = np.random.default_rng(seed)
         if agent.learns:
             agent.seed = seed
             t0 = time.perf_counter()
-            curve = agent.fit(progress_model, sim, seconds=float(cfg.train_seconds), progress_bar=bool(cfg.progress_bar))
+            checkpoint = out / "policies" / f"{name}.ckpt"
+            if not cfg.resume:
+                checkpoint.unlink(missing_ok=True)
+            curve = agent.fit(progress_model, sim, seconds=float(cfg.train_seconds), progress_bar=bool(cfg.progress_bar),
+                              demonstrations=demonstrations, tb_dir=out / "tb" / "agents", checkpoint=checkpoint)
             entry["train_seconds"] = round(time.perf_counter() - t0, 3)
+            entry["warm_start"] = agent.cloned
             entry["curve"] = curve
             curves[agent.name] = curve
             save_policy(agent, out / "policies", name)
-        rng = np.random.default_rng(seed)
-        demos = []
-        for layout in tqdm(layouts, desc=f"{action} {agent.name}", disable=not cfg.progress_bar, leave=False):
-            demos.append(agent.perform(layout, progress_model, sim, rng, time_budget=float(cfg.time_budget)))
+            demos = agent.perform_many(layouts, progress_model, sim, time_budget=float(cfg.time_budget))
+        else:
+            demos = [agent.perform(layout, progress_model, sim, rng, time_budget=float(cfg.time_budget))
+                     for layout in tqdm(layouts, desc=f"{action} {agent.name}", disable=not cfg.progress_bar,
+                                        leave=False)]
         figures, per_frame, grades = reports.measure(demos, progress_model, action)
         entry.update(figures)
         results[name] = entry
