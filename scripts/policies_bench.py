@@ -41,13 +41,14 @@ POLICY_AGENTS = ["actor_critic_continuous", "actor_critic_discrete", "reinforce_
 
 
 def bench_one(action: str, name: str, model, demos, sim, layouts, seconds: float, seed: int, out: Path,
-              physics: int, reuse: bool = False) -> dict:
+              physics: int, reuse: bool = False, params: dict | None = None) -> dict:
+    params = dict(params or {})
     saved = out / "policies" / f"{name}.pt"
     if reuse and saved.is_file():  # measure a policy trained by an earlier run (acting, 3-D)
         agent = load_saved_policy(name, saved, {"seed": seed}, model, sim)
         curve, train_s = [], 0.0
     else:
-        agent = registry.make(name, seed=seed)
+        agent = registry.make(name, seed=seed, **params)
         t0 = time.perf_counter()
         curve = agent.fit(model, sim, seconds=seconds, demonstrations=demos, tb_dir=out / "tb",
                           checkpoint=out / "policies" / f"{name}.ckpt")
@@ -101,6 +102,7 @@ def main() -> None:
     ap.add_argument("--physics", type=int, default=0, help="layouts also performed closed-loop in 3-D")
     ap.add_argument("--search", action="store_true", help="time the search agents too")
     ap.add_argument("--reuse", action="store_true", help="load the policies an earlier run saved in --out")
+    ap.add_argument("--params", type=json.loads, default={}, help='agent arguments, JSON: \'{"entropy": 0.01}\'')
     args = ap.parse_args()
     import torch
 
@@ -113,7 +115,7 @@ def main() -> None:
         layouts = random_layouts(args.layouts, EVAL_SEED + args.seed, sim.table)
         for name in args.agents:
             row = bench_one(action, name, model, captures.demos, sim, layouts, args.seconds, args.seed,
-                            args.out / action, args.physics, args.reuse)
+                            args.out / action, args.physics, args.reuse, args.params)
             print(json.dumps(row), flush=True)
             rows.append(row)
         if args.search:

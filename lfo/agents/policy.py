@@ -229,7 +229,7 @@ class PolicyAgent(Agent):
         import torch
 
         try:
-            ck = torch.load(path, map_location="cpu", weights_only=False)
+            ck = torch.load(path, map_location="cpu", weights_only=True)
             self.policy.load_state_dict(ck["policy"])
             self.value.load_state_dict(ck["value"])
             opt.load_state_dict(ck["optim"])
@@ -261,9 +261,11 @@ class PolicyAgent(Agent):
     def perform_many(self, layouts, model, sim, rng=None, time_budget=None) -> list:
         """Perform every layout at once in the vector env (one policy pass and one model call a move).
 
-        An episode ends as in training, at the progress threshold or after ``max_moves`` moves,
-        and also after two refused moves in a row (:meth:`moves` says how a move is chosen): a
-        policy that asks twice for a move into B or off the table holds the scene it wants. Each demonstration's time is the batch's over its size.
+        An episode ends as in training, at the progress threshold or after ``max_moves`` moves
+        (:meth:`moves` says how a move is chosen). Ending it after two refused moves in a row
+        instead cost "past" 0.93 -> 0.60 and "around" 0.93 -> 0.87 (REINFORCE, continuous): the
+        moves drawn after a refusal are often what gets a performance past B or round it.
+        Each demonstration's time is the batch's over its size.
         """
         import torch
 
@@ -271,38 +273,39 @@ class PolicyAgent(Agent):
         t0 = time.perf_counter()
         env = self.make_vector_env(model, sim, len(layouts))
         obs, _ = env.reset(options={"layouts": list(layouts)})
-        refusals = np.zeros(len(layouts), int)
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(self.seed)
             while not env.done.all():
                 obs, _, _, _, _ = env.step(self.moves(obs, env.refused))
-                refusals = np.where(env.refused, refusals + 1, 0)
-                env.done |= refusals >= 2
                 if time_budget and time.perf_counter() - t0 > time_budget * len(layouts):
                     break
         each = round((time.perf_counter() - t0) / len(layouts), 6)
         return [env.demonstration(i, self.name, seconds=each) for i in range(len(layouts))]
 
-    def perform_in_physics(self, layout, model, table, render: bool = False):
-        """Closed loop in ``lfo/Slide3D-v1``: each move chosen from the pose physics reached."""
+    def perform_in_physics(self, layout, model, table):
+        """Closed loop in ``lfo/Slide3D-v1``: each move chosen from the pose physics reached
+        (ended as :meth:`perform_many` ends an episode). Moves whose corridor meets the other
+        cube are refused as in 2-D (``refuse_contact``): pushed into B by the hand, the policies
+        trained in 2-D knocked it askew (next to, continuous: 0.70 and 0.60 in 3-D against 0.88
+        and 0.98 in 2-D)."""
+        import torch
+
         from lfo.envs.slide3d_v1 import Slide3DEnv
 
         self._ready()
         t0 = time.perf_counter()
         env = frame.StaticFrame(Slide3DEnv(progress=model, discrete=self.discrete, speed=getattr(model, "speed", None),
-                                           table=table.extent, block_size=table.block_size), self.max_moves)
-        import torch
-
+                                           table=table.extent, block_size=table.block_size, refuse_contact=True),
+                                self.max_moves)
         try:
             obs, _ = env.reset(options={"layout": layout})
-            done, refusals = False, 0
+            done = False
             with torch.random.fork_rng(devices=[]):
                 torch.manual_seed(self.seed)
                 while not done:
                     move = self.moves(obs[None], [obs[-1] > 0.5])
-                    obs, _, term, trunc, info = env.step(move[0])
-                    refusals = 0 if info["ok"] else refusals + 1
-                    done = term or trunc or refusals >= 2
+                    obs, _, term, trunc, _ = env.step(move[0])
+                    done = term or trunc
             return env.unwrapped.demonstration(self.name, seconds=round(time.perf_counter() - t0, 4))
         finally:
             env.close()

@@ -25,7 +25,9 @@ the frames the camera sees during the move (30 fps of simulated time: reach, sli
 
 A move is refused (recorded, not performed) only if its target is not wholly on the table: a
 straight slide between two points on a rectangle stays on it. Unlike the 2-D simulator, a path
-through the static block is not refused: the cubes collide.
+through the static block is not refused: the cubes collide. With ``refuse_contact=True`` it is
+refused as the 2-D simulator refuses it (its swept corridor, from the poses physics left, meets
+the other cube): an agent that will not push, as the policies act in physics.
 
 ## Episode end
 
@@ -35,8 +37,9 @@ Terminated when progress ``>= threshold`` or a cube left the table top (fell or 
 ## Arguments
 
 Those of ``lfo/Slide2D-v0`` (``action``, ``progress``, ``model_dir``, ``discrete``, ``layouts``,
-``threshold``, ``refused_penalty``, ``speed``, ``table``, ``block_size``, ``settle``), and
-``render_mode`` ``"rgb_array"``: 640 x 480 frames from the Kinect's colour camera.
+``threshold``, ``refused_penalty``, ``speed``, ``table``, ``block_size``, ``settle``),
+``render_mode`` ``"rgb_array"``: 640 x 480 frames from the Kinect's colour camera, and
+``refuse_contact`` (default False, see Reward).
 
 ## Version history
 
@@ -61,8 +64,9 @@ class Slide3DEnv(Slide2DEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, *args, render_mode: str | None = None, **kwargs):
+    def __init__(self, *args, render_mode: str | None = None, refuse_contact: bool = False, **kwargs):
         super().__init__(*args, render_mode=render_mode, **kwargs)
+        self.refuse_contact = bool(refuse_contact)
         self.scene = Scene.build(table=self.sim.table.extent, block_size=self.sim.block_size)
         self.hand: Hand | None = None
         self._frames: list[np.ndarray] = []
@@ -90,6 +94,8 @@ class Slide3DEnv(Slide2DEnv):
         target = np.asarray(target, float).reshape(3)
         before = self._progress
         ok = bool(self.sim.table.contains(np.asarray(target, float)[None])[0])
+        if ok and self.refuse_contact:  # the 2-D simulator's rule, on the poses physics left
+            ok = self.sim.legal(self.poses, self.moving, target)
         frames, reached, pushed = 0, self.poses[self.moving].copy(), 0.0
         if ok:
             first = len(self._frames)

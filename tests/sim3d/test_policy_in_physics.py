@@ -38,3 +38,22 @@ def test_a_trained_policy_performs_in_physics():
     d = agent.perform_in_physics(lay, model, sim.table)
     assert d.sim == "3d" and d.planner == "actor-critic-discrete" and d.frames is not None
     assert 1 <= len(d.steps) <= 3 and len(d.frames) > len(d.steps)
+
+
+def test_refuse_contact_refuses_a_slide_through_the_other_cube():
+    """With refuse_contact the 3-D env keeps the 2-D simulator's rule; without it the cubes collide."""
+    sim = Sim2D()
+    for lay in random_layouts(20, 9):  # the first layout whose slide straight through B ends on the table
+        blocks = np.asarray(lay.blocks, float)
+        m = lay.moving
+        u = (blocks[1 - m, :2] - blocks[m, :2]) / np.hypot(*(blocks[1 - m, :2] - blocks[m, :2]))
+        through = np.array([*(blocks[1 - m, :2] + 2.0 * sim.block_size * u), blocks[m, 2]])
+        if sim.table.contains(through[None], margin=0.1)[0]:
+            break
+    for refuse, ok in ((True, False), (False, True)):
+        env = Slide3DEnv(action="past", refuse_contact=refuse)
+        env.reset(options={"layout": lay})
+        *_, info = env.step_to(through)
+        assert info["ok"] is ok
+        assert (info["pushed"] > 0.01) is ok  # refused: nothing moved; performed: B was pushed
+        env.close()
