@@ -255,7 +255,8 @@ class PolicyAgent(Agent):
         return moves
 
     def perform(self, layout, model, sim, rng, time_budget=None):
-        """Perform one layout: the policy's most likely move each step (``StaticFrame(Slide2D-v1)``)."""
+        """Perform one layout (:meth:`perform_many` of one: the vector env of one episode, which is
+        ``StaticFrame(Slide2D-v1)`` step for step)."""
         return self.perform_many([layout], model, sim, rng, time_budget)[0]
 
     def perform_many(self, layouts, model, sim, rng=None, time_budget=None) -> list:

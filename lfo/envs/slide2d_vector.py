@@ -5,7 +5,7 @@ the same reward (the progress gain read after :data:`~lfo.envs.slide2d_v1.SETTLE
 minus ``refused_penalty`` for a refused move), the same observation, truncation after
 ``max_moves`` moves. What differs is the cost: one step of N envs makes one batched ``extend``
 call for the N moves (each to its own length) and one for their rests, where N single envs make
-2N calls (64 envs: ~20 ms a step against ~450 ms). ``tests/envs/test_slide2d_vector.py`` checks
+2N calls (64 envs: ~25 ms a step against ~450 ms). ``tests/envs/test_slide2d_vector.py`` checks
 it step for step against N single wrapped envs.
 
 The progress model's inputs are kept with the mover first (its features do not depend on the
