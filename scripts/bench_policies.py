@@ -44,7 +44,7 @@ def main(argv: list[str]) -> dict:
         path = args.policies / args.action / "policies" / f"{name}.pt"
         if not path.is_file():
             continue
-        agent = load_saved_policy(name, path, {}, model, sim)
+        agent = load_saved_policy(name, path, {}, sim)
         batched, alone = [], []
         for _ in range(args.repeats):
             t0 = time.perf_counter()

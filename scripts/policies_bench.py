@@ -45,7 +45,7 @@ def bench_one(action: str, name: str, model, demos, sim, layouts, seconds: float
     params = dict(params or {})
     saved = out / "policies" / f"{name}.pt"
     if reuse and saved.is_file():  # measure a policy trained by an earlier run (acting, 3-D)
-        agent = load_saved_policy(name, saved, {"seed": seed}, model, sim)
+        agent = load_saved_policy(name, saved, {"seed": seed}, sim)
         curve, train_s = [], 0.0
     else:
         agent = registry.make(name, seed=seed, **params)

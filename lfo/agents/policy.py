@@ -324,7 +324,7 @@ def _writer(tb_dir, name: str):
     return SummaryWriter(str(Path(tb_dir) / name))
 
 
-def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
+def load_policy(agent: PolicyAgent, path, sim) -> PolicyAgent:
     """Load weights saved by :func:`save_policy` into ``agent`` (its networks built to fit)."""
     import torch
 
@@ -347,7 +347,7 @@ def load_policy(agent: PolicyAgent, path, model, sim) -> PolicyAgent:
     return agent
 
 
-def load_saved_policy(agent_name: str, path: Path, params: dict, model, sim) -> PolicyAgent:
+def load_saved_policy(agent_name: str, path: Path, params: dict, sim) -> PolicyAgent:
     """The agent ``agent_name`` rebuilt as it was saved (its ``.json`` shape over ``params``) with its weights."""
     from lfo import agents as registry
 
@@ -361,7 +361,7 @@ def load_saved_policy(agent_name: str, path: Path, params: dict, model, sim) -> 
             raise InputError(f"not a saved policy's description (expected format {POLICY_FORMAT})", info)
     shape = {k: meta[k] for k in ("hidden", "max_moves") if isinstance(meta.get(k), int) and 1 <= meta[k] <= 4096}
     agent = registry.make(agent_name, **{**dict(params), **shape})
-    return load_policy(agent, path, model, sim)
+    return load_policy(agent, path, sim)
 
 
 def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:

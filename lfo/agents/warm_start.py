@@ -26,7 +26,7 @@ from lfo.models.datasets import demo_poses, span_frames
 TOLERANCES = (0.25, 0.4, 0.6, 0.9, 1.3, 2.0, 3.0)
 
 
-def move_frames(path_xy: np.ndarray, max_moves: int, block_size: float) -> list[int]:
+def path_corners(path_xy: np.ndarray, max_moves: int, block_size: float) -> list[int]:
     """Frame indices of the corners of the mover's path simplified to at most ``max_moves`` segments."""
     if len(path_xy) < 2:
         return [0]
@@ -53,7 +53,7 @@ def take_moves(demo, model, max_moves: int, block_size: float, extent, speed: fl
     span = np.asarray(poses[a:b + 1], float)[:, [demo.moving, 1 - demo.moving]]
     if len(span) < 2:
         return None
-    corners = move_frames(span[:, 0, :2], max_moves, block_size)
+    corners = path_corners(span[:, 0, :2], max_moves, block_size)
     if len(corners) < 2:
         return None
     progress = np.asarray(model.score_poses(span[None], 0), float)[0]

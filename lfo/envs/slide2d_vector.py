@@ -128,7 +128,8 @@ class Slide2DVectorEnv(VectorEnv):
         return self._observe(), {"progress": self.progress.copy()}
 
     def step(self, actions):
-        live = np.flatnonzero(~self.done)
+        active = ~self.done
+        live = np.flatnonzero(active)
         targets = frame.targets(np.asarray(actions)[live], self.poses[live], self.discrete, self.sim.block_size,
                                 self.grid)
         ok = self.sim.check_scenes(self.poses[live], 0, targets)
@@ -149,12 +150,11 @@ class Slide2DVectorEnv(VectorEnv):
         for k, i in enumerate(live):
             self.steps[i].append(Step(int(self.moving[i]), tuple(float(v) for v in targets[k]), bool(ok[k]),
                                       float(self.progress[i]) if ok[k] else None))
-        gain = np.where(self.done, 0.0, self.progress - before)
+        gain = self.progress - before  # 0 for the ended episodes, which did not move
         refused = np.zeros(self.num_envs, bool)
         refused[live[~ok]] = True
         self.refused[live] = refused[live]
         reward = gain - self.refused_penalty * refused
-        active = ~self.done
         terminated = active & (self.progress >= self.threshold)
         truncated = active & ~terminated & (self.moves >= self.max_moves)
         info = {"progress": self.progress.copy(), "progress_gain": gain, "ok": ~refused & active, "frames": frames}

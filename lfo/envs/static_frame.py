@@ -47,7 +47,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from lfo.core.angles import wrap_quarter
+from lfo.core.angles import wrap_pi, wrap_quarter
 from lfo.sim2d.grid import QualitativeGrid
 
 OBS_DIM = 19
@@ -110,7 +110,7 @@ def bearing(poses: np.ndarray) -> np.ndarray:
 
 def turned(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """Bearing swept by one straight move (it never passes through B, so less than half a turn)."""
-    return (bearing(after) - bearing(before) + math.pi) % (2 * math.pi) - math.pi
+    return wrap_pi(bearing(after) - bearing(before))
 
 
 def _cur_bearing(poses: np.ndarray) -> np.ndarray:
@@ -148,7 +148,7 @@ def action_of(target: np.ndarray, poses: np.ndarray, block_size: float) -> np.nd
     target, poses = np.atleast_2d(np.asarray(target, float)), np.asarray(poses, float).reshape(-1, 2, 3)
     static = poses[:, 1]
     d = target[:, :2] - static[:, :2]
-    turn = (np.arctan2(d[:, 1], d[:, 0]) - static[:, 2] - _cur_bearing(poses) + math.pi) % (2 * math.pi) - math.pi
+    turn = wrap_pi(np.arctan2(d[:, 1], d[:, 0]) - static[:, 2] - _cur_bearing(poses))
     r = np.hypot(d[:, 0], d[:, 1]) / block_size
     a1 = 2 * (r - MIN_RADIUS) / (REACH - MIN_RADIUS) - 1
     yaw = wrap_quarter(target[:, 2] - static[:, 2]) / (math.pi / 4)

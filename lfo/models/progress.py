@@ -365,11 +365,7 @@ class ProgressModel:
 
     def begin(self, poses: np.ndarray, moving: int) -> ProgressState:
         """Run the prefix ``poses`` (T, 2, 3), T >= 1; return the state to extend from."""
-        arr = check_poses(poses, "begin poses")
-        _check_moving(moving)
-        p, hc = self._run(self.encoder.encode(arr[None], moving))
-        return ProgressState(hc[0], hc[1], arr[-1:].copy(), moving, p[:, -1].astype(float), np.array([len(arr)]),
-                             *hc[2:])
+        return self.begin_many(check_poses(poses, "begin poses")[None], moving)
 
     def begin_many(self, poses: np.ndarray, moving: int) -> ProgressState:
         """:meth:`begin` of ``N`` prefixes of equal length at once, ``poses`` (N, T, 2, 3): the

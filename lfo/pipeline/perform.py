@@ -40,9 +40,9 @@ def load_progress(action: str, artifacts: Path, reward: str = "model", version: 
 
 def policy_file(policies: Path | None, agent_name: str) -> Path:
     """The saved policy a policy agent performs with; InputError saying how to train one if there is none."""
-    saved = Path(policies or "policies") / f"{agent_name}.pt"
-    if not saved.is_file():
-        raise InputError(f"no trained policy for agent {agent_name!r} at {saved}; train it first: "
+    saved = Path(policies) / f"{agent_name}.pt" if policies is not None else None
+    if saved is None or not saved.is_file():
+        raise InputError(f"no trained policy for agent {agent_name!r} at {saved or 'no policies folder'}; train it first: "
                          f"`python -m lfo.train task=<action> agents.agents=[{agent_name}]`")
     return saved
 
@@ -61,7 +61,7 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
     if agent.learns:
         from lfo.agents.policy import load_saved_policy
 
-        agent = load_saved_policy(agent_name, policy_file(policies, agent_name), agent_params, model, sim)
+        agent = load_saved_policy(agent_name, policy_file(policies, agent_name), agent_params, sim)
         if physics:
             return [agent.perform_in_physics(layout, model, table)
                     for layout in tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar)]

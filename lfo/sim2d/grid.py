@@ -43,14 +43,7 @@ class QualitativeGrid:
 
     def targets(self, static: np.ndarray) -> np.ndarray:
         """Target poses ``(n, 3)`` of every cell around a static block at pose ``static``."""
-        static = np.asarray(static, float)
-        c = self.cells()
-        ang = static[2] + c[:, 0] * (2 * math.pi / self.sectors)
-        yaw = wrap_quarter(static[2] + np.asarray(self.yaws)[c[:, 2]])
-        gap = np.asarray(self.rings)[c[:, 1]] * self.block_size
-        dist = support(ang, static[2], self.block_size) + support(ang, yaw, self.block_size) + gap
-        xy = static[:2] + dist[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
-        return np.column_stack([xy, yaw])
+        return self.targets_of(np.broadcast_to(np.asarray(static, float), (len(self), 3)), np.arange(len(self)))
 
     def targets_of(self, statics: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """Target poses ``(N, 3)`` of one cell ``cells[i]`` around each of ``statics`` ``(N, 3)``

@@ -60,27 +60,23 @@ class Sim2D:
     def check_moves(self, poses: np.ndarray, obj: int, targets: np.ndarray) -> np.ndarray:
         """Which of the moves of block ``obj`` to ``targets`` ``(N, 3)`` are legal (``(N,)`` bool)."""
         poses = np.asarray(poses, float)
-        targets = np.atleast_2d(np.asarray(targets, float))
-        if len(targets) == 0:
-            return np.zeros(0, bool)
-        start, other = poses[obj], poses[1 - obj]
-        ok = geometry.path_on_table(start, targets, self.block_size, self.table.extent)
-        ok &= np.all(np.isfinite(targets), axis=1)
-        idx = np.flatnonzero(ok)
-        if len(idx):
-            ok[idx] = geometry.corridor_clear(start, targets[idx], other, self.block_size)
-        return ok
+        return self._legal(poses[obj], poses[1 - obj], np.atleast_2d(np.asarray(targets, float)))
 
     def check_scenes(self, poses: np.ndarray, obj: int, targets: np.ndarray) -> np.ndarray:
         """:meth:`check_moves` of one move in each of many scenes: ``poses`` (N, 2, 3), ``targets`` (N, 3)."""
         poses = np.asarray(poses, float).reshape(-1, 2, 3)
-        targets = np.asarray(targets, float).reshape(len(poses), 3)
-        start, other = poses[:, obj], poses[:, 1 - obj]
+        return self._legal(poses[:, obj], poses[:, 1 - obj], np.asarray(targets, float).reshape(len(poses), 3))
+
+    def _legal(self, start: np.ndarray, other: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """On the table all the way and clear of ``other``: ``start``/``other`` one pose, or one per target."""
+        if len(targets) == 0:
+            return np.zeros(0, bool)
         ok = geometry.path_on_table(start, targets, self.block_size, self.table.extent)
         ok &= np.all(np.isfinite(targets), axis=1)
         idx = np.flatnonzero(ok)
         if len(idx):
-            ok[idx] = geometry.corridor_clear(start[idx], targets[idx], other[idx], self.block_size)
+            pick = (lambda a: a[idx] if a.ndim == 2 else a)
+            ok[idx] = geometry.corridor_clear(pick(start), targets[idx], pick(other), self.block_size)
         return ok
 
     def legal(self, poses: np.ndarray, obj: int, target) -> bool:
@@ -97,8 +93,9 @@ class Sim2D:
         return new, Step(int(obj), tuple(float(v) for v in target), ok)
 
     def n_frames(self, start: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Frames each slide takes (at least one), as :func:`interpolate_steps` counts them."""
-        d = np.atleast_2d(np.asarray(targets, float))[:, :2] - np.asarray(start, float)[:2]
+        """Frames each slide takes (at least one), as :func:`interpolate_steps` counts them
+        (``start`` one pose, or one per target)."""
+        d = np.atleast_2d(np.asarray(targets, float))[:, :2] - np.asarray(start, float)[..., :2]
         dist = np.hypot(d[:, 0], d[:, 1])
         return np.maximum(1, np.ceil(dist / self.speed * self.fps)).astype(int)
 
@@ -109,30 +106,17 @@ class Sim2D:
         :func:`interpolate_steps` produces it. Shorter moves are padded to the longest by holding
         their final pose (the block rests at its target), so all can be scored in one batch.
         """
-        poses = np.asarray(poses, float)
         targets = np.atleast_2d(np.asarray(targets, float))
-        n = self.n_frames(poses[obj], targets)
-        tmax = int(n.max()) if len(n) else 1
-        k = np.arange(1, tmax + 1)[None, :]
-        frac = np.minimum(k / n[:, None], 1.0)  # (N, T)
-        a = poses[obj]
-        delta = targets - a
-        delta[:, 2] = wrap_quarter(delta[:, 2])
-        segs = np.broadcast_to(poses, (len(targets), tmax, 2, 3)).copy()
-        segs[:, :, obj, :] = a + frac[..., None] * delta[:, None, :]
-        done = k >= n[:, None]
-        segs[:, :, obj, 2] = np.where(done, targets[:, None, 2], segs[:, :, obj, 2])
-        return segs, n
+        return self.scene_frames(np.broadcast_to(np.asarray(poses, float), (len(targets), 2, 3)), obj, targets)
 
     def scene_frames(self, poses: np.ndarray, obj: int, targets: np.ndarray):
         """:meth:`move_frames` of one move in each of many scenes ``poses`` (N, 2, 3) to ``targets`` (N, 3)."""
         poses = np.asarray(poses, float).reshape(-1, 2, 3)
         targets = np.asarray(targets, float).reshape(len(poses), 3)
         a = poses[:, obj]
-        d = targets[:, :2] - a[:, :2]
-        n = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / self.speed * self.fps)).astype(int)
-        k = np.arange(1, int(n.max()) + 1)[None, :]
-        frac = np.minimum(k / n[:, None], 1.0)
+        n = self.n_frames(a, targets)
+        k = np.arange(1, (int(n.max()) if len(n) else 1) + 1)[None, :]
+        frac = np.minimum(k / n[:, None], 1.0)  # (N, T)
         delta = targets - a
         delta[:, 2] = wrap_quarter(delta[:, 2])
         segs = np.repeat(poses[:, None], k.shape[1], axis=1)

@@ -7,7 +7,7 @@ import pytest
 
 from lfo import agents
 from lfo.agents.policy import load_saved_policy, save_policy
-from lfo.agents.warm_start import clone_takes, move_frames, take_moves
+from lfo.agents.warm_start import clone_takes, path_corners, take_moves
 from lfo.envs import static_frame as frame
 from lfo.evaluate.rules import RuleProgress
 from lfo.sim2d import Sim2D, random_layouts
@@ -33,7 +33,7 @@ def test_a_saved_policy_reloads_and_acts_identically(tmp_path):
     agent = agents.make("actor_critic_continuous", batch=8, max_moves=4, hidden=32, warm_start=False, seed=1)
     agent.fit(model, sim, max_updates=5)
     save_policy(agent, tmp_path, "actor_critic_continuous")
-    again = load_saved_policy("actor_critic_continuous", tmp_path / "actor_critic_continuous.pt", {}, model, sim)
+    again = load_saved_policy("actor_critic_continuous", tmp_path / "actor_critic_continuous.pt", {}, sim)
     assert again.hidden == 32 and again.max_moves == 4  # the saved shape wins over the class defaults
     a = agent.perform_many(LAYOUTS, model, sim)
     b = again.perform_many(LAYOUTS, model, sim)
@@ -75,9 +75,9 @@ def test_moves_inferred_from_a_path_are_its_corners():
     leg = np.linspace(0, 1, 30)[:, None]
     path = np.concatenate([leg * [0.6, 0.0], [0.6, 0.0] + leg[1:] * [0.0, 0.45], [0.6, 0.45] - leg[1:] * [0.3, 0.0]])
     path = path + np.random.default_rng(0).normal(0, 0.002, path.shape)  # sensor jitter
-    corners = move_frames(path, 10, bs)
+    corners = path_corners(path, 10, bs)
     assert corners == [0, 29, 58, 87]
-    assert move_frames(path, 1, bs) == [0, 87]  # fewer moves allowed: the tolerance grows
+    assert path_corners(path, 1, bs) == [0, 87]  # fewer moves allowed: the tolerance grows
 
 
 @pytest.mark.parametrize("discrete", [False, True])
