@@ -12,6 +12,9 @@ A policy agent (``agent=actor_critic_continuous`` and the other policy-gradient 
 the policy ``lfo.train`` saved in ``artifacts/<task>/policies/`` -- it is never trained here; a
 clear error says so if there is none -- and with ``sim=3d`` it acts closed-loop in
 ``lfo/Slide3D-v1``, choosing each move from the pose physics reached.
+
+``engine=ray [workers=N] [ray.address=HOST:PORT]`` splits the layouts across Ray workers
+(:mod:`lfo.pipeline.cluster.batch`); the trajectories equal a serial run's.
 """
 
 from __future__ import annotations
@@ -22,9 +25,11 @@ from lfo.agents import agent_class
 from lfo.core.actions import parse_action
 from lfo.core.demonstration import save_trajectories
 from lfo.pipeline.artifacts import artifacts_dir
+from lfo.pipeline.cluster.session import RayConfig
 from lfo.pipeline.commands import run_command
 from lfo.pipeline.perform import (
     agent_choice,
+    check_engine,
     execute_in_physics,
     layouts_for,
     load_progress,
@@ -50,15 +55,25 @@ def main(cfg) -> int:
         from lfo.utils.weights_file import check_weights_file
 
         check_weights_file(policy_file(artifacts / "policies", agent_name))
+    engine = check_engine(cfg)
     set_threads(cfg.get("threads", 1))
     model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     table, layouts = layouts_for(cfg, model, configs)
-    demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
-                            float(cfg.time_budget) if cfg.time_budget else None,
-                            float(cfg.speed) if cfg.speed else None, artifacts / "policies",
-                            physics=learns and str(cfg.sim) == "3d")
-    if str(cfg.sim) == "3d" and not learns:
-        demos = execute_in_physics(demos, table)
+    budget = float(cfg.time_budget) if cfg.time_budget else None
+    speed = float(cfg.speed) if cfg.speed else None
+    in_3d = str(cfg.sim) == "3d"
+    if engine == "ray":
+        from lfo.pipeline.cluster.batch import perform_on_ray
+
+        demos = perform_on_ray(action, agent_name, params, layouts, table, model, seed=int(cfg.seed),
+                               time_budget=budget, speed=speed, policies=artifacts / "policies",
+                               physics=learns and in_3d, execute=in_3d and not learns, ray_config=RayConfig.of(cfg),
+                               workers=int(cfg.workers))
+    else:
+        demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed), budget, speed,
+                                artifacts / "policies", physics=learns and in_3d)
+        if in_3d and not learns:
+            demos = execute_in_physics(demos, table)
     save_trajectories(out / "trajectories.json", demos)
     print(f"{len(demos)} demonstrations of {action!r} by {agent_name} -> {out / 'trajectories.json'}")
     return 0

@@ -8,6 +8,9 @@ at 30 fps, with the sentence as a caption and a top-down inset. ``out/manifest.j
 (``lfo.clips/1``) lists every clip with its action, sentence, layout, agent, model version,
 final progress, automatic evaluator score and trajectory, for the review app. The manifest is
 rewritten (atomically) after every clip, so an interrupted batch still lists what it finished.
+``engine=ray [workers=N] [ray.address=HOST:PORT]`` splits the layouts and clips across Ray
+workers, each with its own renderer (:mod:`lfo.pipeline.cluster.batch`); the clips and manifest
+equal a serial run's.
 """
 
 from __future__ import annotations
@@ -22,7 +25,15 @@ from lfo.utils.errors import InputError
 
 def main(cfg) -> int:
     from lfo.core.actions import parse_action
-    from lfo.pipeline.perform import agent_choice, layouts_for, load_progress, perform_layouts, read_layouts
+    from lfo.pipeline.cluster.session import RayConfig
+    from lfo.pipeline.perform import (
+        agent_choice,
+        check_engine,
+        layouts_for,
+        load_progress,
+        perform_layouts,
+        read_layouts,
+    )
     from lfo.pipeline.render import render_batch
 
     action = parse_action(cfg.task.action)
@@ -36,23 +47,36 @@ def main(cfg) -> int:
             raise InputError(f"{key}={cfg[key]}: expected an even number of pixels >= 16")
     if str(cfg.view) not in ("3d", "topdown") or str(cfg.sim) not in ("3d", "2d"):
         raise InputError(f"view={cfg.view} sim={cfg.sim}: expected view 3d|topdown and sim 3d|2d")
+    engine = check_engine(cfg)
     configs = read_layouts(cfg)  # bad layouts are refused before the model is loaded
     model = load_progress(action, artifacts, str(cfg.reward), cfg.get("version"))
     version = str(getattr(model, "version", None) or "rules")
     table, layouts = layouts_for(cfg, model, configs)
-    from lfo.sim3d import gl  # noqa: F401  (a bad MUJOCO_GL fails here, before planning)
+    from lfo.sim3d import gl  # a bad MUJOCO_GL fails here, before planning
 
+    budget = float(cfg.time_budget) if cfg.time_budget else None
+    speed = float(cfg.speed) if cfg.speed else None
+    look = (str(cfg.view), bool(cfg.inset), str(cfg.sim), int(cfg.width), int(cfg.height))
     t0 = time.perf_counter()
-    demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed),
-                            float(cfg.time_budget) if cfg.time_budget else None,
-                            float(cfg.speed) if cfg.speed else None, artifacts / "policies")
-    t1 = time.perf_counter()
-    clips = render_batch(action, out, demos, model, version, str(cfg.view), bool(cfg.inset), str(cfg.sim),
-                         int(cfg.width), int(cfg.height), captions=bool(cfg.get("caption", True)))
+    if engine == "ray":
+        from lfo.pipeline.cluster.batch import perform_on_ray, render_on_ray
+
+        demos = perform_on_ray(action, agent_name, params, layouts, table, model, seed=int(cfg.seed),
+                               time_budget=budget, speed=speed, policies=artifacts / "policies", physics=False,
+                               execute=False, ray_config=RayConfig.of(cfg), workers=int(cfg.workers))
+        t1 = time.perf_counter()
+        clips, backends = render_on_ray(action, out, demos, model, version, *look, captions=bool(cfg.get("caption", True)),
+                              ray_config=RayConfig.of(cfg), workers=int(cfg.workers))
+    else:
+        demos = perform_layouts(action, agent_name, params, layouts, table, model, int(cfg.seed), budget, speed,
+                                artifacts / "policies")
+        t1 = time.perf_counter()
+        clips = render_batch(action, out, demos, model, version, *look, captions=bool(cfg.get("caption", True)))
+        backends = [gl.BACKEND]
     t2 = time.perf_counter()
     frames = sum(c.frames for c in clips)
     print(f"{len(clips)} clips ({frames} frames) of {action!r} by {agent_name} -> {out} "
-          f"(planning {t1 - t0:.1f} s, physics + rendering {t2 - t1:.1f} s)")
+          f"(planning {t1 - t0:.1f} s, physics + rendering {t2 - t1:.1f} s; GL: {', '.join(backends)})")
     return 0
 
 

@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     sweep = any(a in ("-m", "--multirun") for a in argv)
-    plain = [a for a in argv if not a.startswith("-") and not a.startswith("hydra.")]
+    plain = [a for a in argv if not a.startswith("-") and not a.startswith(("hydra.", "hydra/"))]
     if not sweep and not any(a in ("--cfg", "-c", "--info") for a in argv):
         try:
             check(compose_config("train", plain))
@@ -62,7 +62,11 @@ def main(argv: list[str] | None = None) -> int:
             fail(str(exc))
     register()
     sys.argv = [sys.argv[0], *argv]
-    _hydra_main()
+    try:
+        _hydra_main()
+    except KeyboardInterrupt:  # a sweep's jobs were cancelled; no job folder is left half-written
+        print("interrupted: the running jobs were stopped; finished jobs' folders are complete", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -7,6 +7,9 @@ from (``artifacts/multirun/<task>-seed<seed>/`` for a job of a ``-m`` sweep). ``
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
 from pathlib import Path
 
 from lfo.core.actions import ACTIONS
@@ -59,3 +62,33 @@ def model_folder(kind: str, action: str | None, artifacts, model, version: str |
     if (found / "model.pt").is_file():
         check_weights_file(found / "model.pt")
     return found
+
+
+@contextlib.contextmanager
+def staged(out: Path):
+    """Build ``out`` in a staging folder beside it and rename it into place only when the block ends well.
+
+    A sweep job killed mid-way (its Ray worker died and it is retried, or Ctrl-C cancelled it)
+    leaves a ``.<name>.partial`` folder, never a half-written ``out``; the next attempt starts the
+    staging folder afresh. What ``out`` held before is hard-linked in first, so ``stage=agents``
+    finds the models an earlier ``stage=models`` wrote (every artifact is written to a temporary
+    file and renamed, so a link is never written through).
+    """
+    out = Path(out)
+    work = out.parent / f".{out.name}.partial"
+    shutil.rmtree(work, ignore_errors=True)
+    if out.is_dir():
+        shutil.copytree(out, work, copy_function=os.link)
+    else:
+        work.mkdir(parents=True)
+    try:
+        yield work
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    old = out.parent / f".{out.name}.old"
+    shutil.rmtree(old, ignore_errors=True)
+    if out.exists():
+        out.rename(old)
+    work.rename(out)
+    shutil.rmtree(old, ignore_errors=True)

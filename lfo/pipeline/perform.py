@@ -49,12 +49,15 @@ def policy_file(policies: Path | None, agent_name: str) -> Path:
 
 def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, table: Table, model,
                     seed: int = 0, time_budget: float | None = 5.0, speed: float | None = None,
-                    policies: Path | None = None, progress_bar: bool = True, physics: bool = False) -> list:
+                    policies: Path | None = None, progress_bar: bool = True, physics: bool = False,
+                    first: int = 0) -> list:
     """Let one agent perform every layout; return the demonstrations.
 
     A policy agent acts with its saved policy (``policies/<agent>.pt``, never trained here), all
     layouts at once; with ``physics`` it acts closed-loop in ``lfo/Slide3D-v1``, each move chosen
-    from the pose physics reached. A search agent plans each layout in 2-D.
+    from the pose physics reached. A search agent plans each layout in 2-D, layout ``i`` with a
+    random stream of its own (seeded by ``seed`` and ``first + i``), so a batch split across Ray
+    workers (``first``: the index of this part's first layout) performs as the whole batch does.
     """
     agent = agent_registry.make(agent_name, **agent_params)
     sim = Sim2D(table, speed=speed or getattr(model, "speed", None))
@@ -66,11 +69,9 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
             return [agent.perform_in_physics(layout, model, table)
                     for layout in tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar)]
         return agent.perform_many(layouts, model, sim, time_budget=time_budget)
-    rng = np.random.default_rng(seed)
     demos = []
-    for layout in tqdm(layouts, desc=f"perform {action}", disable=not progress_bar or len(layouts) < 5):
-        d = agent.perform(layout, model, sim, rng, time_budget=time_budget)
-        demos.append(d)
+    for i, layout in enumerate(tqdm(layouts, desc=f"perform {action}", disable=not progress_bar or len(layouts) < 5)):
+        demos.append(agent.perform(layout, model, sim, np.random.default_rng([seed, first + i]), time_budget=time_budget))
     return demos
 
 
@@ -108,7 +109,7 @@ def layouts_for(cfg, model, configs=None) -> tuple[Table, list]:
     return table, random_layouts(int(cfg.n), int(cfg.seed), table)
 
 
-def execute_in_physics(demos: list, table: Table) -> list:
+def execute_in_physics(demos: list, table: Table, progress_bar: bool = True) -> list:
     """Slide every planned step with the hand in one MuJoCo scene; time counts the physics too."""
     import time
 
@@ -117,9 +118,24 @@ def execute_in_physics(demos: list, table: Table) -> list:
 
     scene = Scene.build(table=table.extent, block_size=table.block_size)
     out = []
-    for d in tqdm(demos, desc="execute in 3-D", disable=len(demos) < 5):
+    for d in tqdm(demos, desc="execute in 3-D", disable=not progress_bar or len(demos) < 5):
         t0 = time.perf_counter()
         d3 = execute_demonstration(d, scene)
         d3.seconds = round((d.seconds or 0.0) + time.perf_counter() - t0, 4)
         out.append(d3)
     return out
+
+
+def check_engine(cfg) -> str:
+    """``engine=`` (local | ray) and ``workers=``, checked before any model is loaded."""
+    engine = str(cfg.get("engine", "local"))
+    if engine not in ("local", "ray"):
+        raise InputError(f"engine={engine}: expected local (this process) or ray (split across Ray workers)")
+    if int(cfg.get("workers", 0)) < 0:
+        raise InputError(f"workers={cfg.workers}: expected 0 (one per CPU of the cluster) or more")
+    if engine == "ray":
+        from lfo.pipeline.cluster.session import RayConfig, task_options
+
+        task_options(RayConfig.of(cfg))  # bad resource requests refused here
+    return engine
+

@@ -28,11 +28,12 @@ def final_progress(model, demo) -> float | None:
 
 def render_batch(action: str, out: Path, demos: list, model, model_version: str, view: str = "3d",
                  inset: bool = True, sim: str = "3d", width: int = 640, height: int = 480,
-                 progress_bar: bool = True, captions: bool = True) -> list[Clip]:
+                 progress_bar: bool = True, captions: bool = True, first: int = 0) -> list[Clip]:
     """Execute (``sim=3d``) and render each planned demonstration; write clips + manifest.
 
     ``captions=False`` leaves the sentence off the frames: clips for the review app's
-    "which sentence" experiment must not show the answer.
+    "which sentence" experiment must not show the answer. ``first``: the layout index of the
+    first demonstration (a part of a batch split across Ray workers: ids and layouts stay the batch's).
 
     Returns:
         The clips, as listed in ``out/manifest.json`` (:mod:`lfo.core.clips`).
@@ -66,7 +67,7 @@ def render_batch(action: str, out: Path, demos: list, model, model_version: str,
                 scene.reset()
                 states = states_of(scene, demo.poses())
             shown.sentence = sentence
-            cid = clip_id(action, f"{i:03d}", demo.planner or "agent")
+            cid = clip_id(action, f"{first + i:03d}", demo.planner or "agent")
             text = sentence if captions else None
             if view == "3d":
                 frames = render_states(renderer, states, text, inset=inset, moving=demo.moving)
@@ -74,7 +75,7 @@ def render_batch(action: str, out: Path, demos: list, model, model_version: str,
                 frames = (_topdown_frame(p, shown, text, width, height, topdown, caption) for p in shown.poses())
             n = write_clip(out / f"{cid}.mp4", frames, fps=shown.fps)
             clips.append(Clip(
-                id=cid, folder=str(out), file=f"{cid}.mp4", action=action, sentence=sentence, layout=i,
+                id=cid, folder=str(out), file=f"{cid}.mp4", action=action, sentence=sentence, layout=first + i,
                 agent=demo.planner, model_version=model_version, view=view, frames=int(n),
                 progress=final_progress(model, shown), evaluator=float(evaluate(shown, action)),
                 trajectory=shown.to_json()))

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from lfo.pipeline.artifacts import artifacts_dir
+from lfo.pipeline.artifacts import artifacts_dir, staged
 from lfo.utils.atomic import write_text
 from lfo.utils.errors import InputError
 from lfo.utils.jsonable import jsonable
@@ -65,26 +65,39 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
 
     ``multirun``: this run is one job of a ``-m`` sweep (its artifacts get a folder of their own).
     """
+    name = check(cfg)
+    out = artifacts_dir(cfg.artifacts, name, seed=cfg.seed, multirun=multirun)
+    if not multirun:
+        out.mkdir(parents=True, exist_ok=True)
+        return _train(cfg, name, out, out)
+    with staged(out) as work:  # a sweep job's folder appears whole or not at all
+        return _train(cfg, name, out, work)
+
+
+def _train(cfg: DictConfig, name: str, out: Path, work: Path) -> dict:
+    """The stages, writing into ``work`` (``out`` itself, or the sweep job's staging folder)."""
     from lfo.core.actions import parse_action
+    from lfo.pipeline.cluster.session import place
     from lfo.utils.atomic import write_json
     from lfo.utils.seeding import seed_everything, set_threads
 
-    name = check(cfg)
     events = cfg.pipeline == "events"
-    out = artifacts_dir(cfg.artifacts, name, seed=cfg.seed, multirun=multirun)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
+    write_text(work / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     seed_everything(cfg.seed)
     set_threads(cfg.threads)
     t0 = time.perf_counter()
     summary: dict = {"task": name, "seed": cfg.seed, "artifacts": str(out)}
+    if place() is not None:  # a Ray job of a sweep: where it ran
+        summary["ray"] = place()
 
     if events:
         from lfo.pipeline.stages.events import run_events_stage
 
         if not cfg.data:
             raise InputError("pipeline=events needs data=DIR (e.g. data=../shared/data/ecat_learning)")
-        summary["events"] = run_events_stage(Path(cfg.data), OmegaConf.to_object(cfg.events), out, cfg.seed)
+        summary["events"] = run_events_stage(Path(cfg.data), OmegaConf.to_object(cfg.events), work, cfg.seed,
+                                             ray_config=OmegaConf.to_object(cfg.ray))
+        summary["events"]["out"] = str(out)
     else:
         action = parse_action(cfg.task.action)
         data_path, captures = load_demonstrations(cfg.data, cfg.seed)
@@ -93,21 +106,21 @@ def train(cfg: DictConfig, multirun: bool = False) -> dict:
             from lfo.pipeline.stages.models import run_models_stage
 
             summary["models"] = run_models_stage(captures.demos, action, cfg.features, OmegaConf.to_object(cfg.model),
-                                                 out, cfg.seed, generalisation=OmegaConf.to_object(cfg.generalisation),
+                                                 work, cfg.seed, generalisation=OmegaConf.to_object(cfg.generalisation),
                                                  data_path=data_path)
         if cfg.stage in ("agents", "all"):
             from lfo.models.progress import ProgressModel
             from lfo.pipeline.stages.agents import run_agents_stage
 
-            model_dir = out / "progress"
+            model_dir = work / "progress"
             if not (model_dir / "model.json").exists():
-                raise InputError("no trained progress model here; run stage=models (or stage=all) first", model_dir)
+                raise InputError("no trained progress model here; run stage=models (or stage=all) first", out / "progress")
             summary["agents"] = run_agents_stage(
-                action, ProgressModel.load(model_dir), OmegaConf.to_object(cfg.agents), out, cfg.seed,
+                action, ProgressModel.load(model_dir), OmegaConf.to_object(cfg.agents), work, cfg.seed,
                 default_agent=cfg.agent.name, default_params=OmegaConf.to_container(cfg.agent.params, resolve=True),
                 demonstrations=captures.demos)
     summary["seconds"] = round(time.perf_counter() - t0, 2)
-    write_json(out / "summary.json", jsonable(summary))
+    write_json(work / "summary.json", jsonable(summary))
     return summary
 
 

@@ -13,6 +13,7 @@ from typing import Optional
 from omegaconf import MISSING
 
 from lfo.models.config import ModelConfig
+from lfo.pipeline.cluster.session import RayConfig
 from lfo.pipeline.config import AgentConfig, TaskConfig
 from lfo.pipeline.stages.agents import AgentsStageConfig
 from lfo.pipeline.stages.events import EventsConfig
@@ -38,3 +39,6 @@ class TrainConfig:
     threads: int = 1  # torch CPU threads (0 = torch's default); small nets run fastest on one
     stage: str = "all"  # models | agents | all
     artifacts: Optional[str] = None  # default artifacts/<task>/
+    #: with `-m ... hydra/launcher=ray`: the cluster (ray.address; null = a local Ray for the run) and each job's
+    #: resources; the events CV runs its folds on it when ray.address is set
+    ray: RayConfig = field(default_factory=RayConfig)

@@ -44,6 +44,10 @@ class Renderer:
         self.width, self.height = int(width), int(height)
         self.shadows = (os.environ.get("MUJOCO_GL") == "egl") if shadows is None else bool(shadows)
         self._r = mujoco.Renderer(scene.model, self.height, self.width)
+        # A new context's first picture differs from every later one of the same state (by up to 5
+        # levels over half the pixels, OSMesa and EGL alike): drawn once here and dropped, the
+        # first clip of a batch is what it would be anywhere in the batch, on any Ray worker.
+        self.rgb()
 
     def __enter__(self) -> "Renderer":
         return self

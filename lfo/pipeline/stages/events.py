@@ -90,10 +90,14 @@ def fold_split(windows: WindowSet, fold: dict[str, int], k: int) -> tuple[Window
     return windows.subset(np.nonzero(~test)[0]), windows.subset(np.nonzero(test)[0])
 
 
-def _fold_job(job: tuple) -> list[tuple[str, dict, np.ndarray, np.ndarray]]:
-    """Train on every fold but ``k`` and score fold ``k``: one (key, scores, true, pred) per decoder."""
+def _fold_job(job: tuple, windows: WindowSet | None = None) -> list[tuple[str, dict, np.ndarray, np.ndarray]]:
+    """Train on every fold but ``k`` and score fold ``k``: one (key, scores, true, pred) per decoder.
+
+    ``windows``: the feature set's windows (a Ray task gets them from the object store); else the
+    forked worker's inherited ``_JOB_WINDOWS``.
+    """
     fs, decoders, hp, fold, k, split_seed, train_seed = job
-    tr, te = fold_split(_JOB_WINDOWS[fs], fold, k)
+    tr, te = fold_split(_JOB_WINDOWS[fs] if windows is None else windows, fold, k)
     trained: dict[str, EventModel] = {}
     out = []
     for dec in decoders:
@@ -105,11 +109,35 @@ def _fold_job(job: tuple) -> list[tuple[str, dict, np.ndarray, np.ndarray]]:
     return out
 
 
-def _run_jobs(jobs: list[tuple], workers: int, tick) -> list:
-    """Run the fold jobs in ``workers`` forked processes (in this one if 1), results in job order.
+def _ray_fold_job(job: tuple, windows: WindowSet):
+    """A fold job as a Ray task, on one thread like a forked worker."""
+    from lfo.utils.seeding import set_threads
 
-    Each job seeds its own training, so the results do not depend on ``workers``.
+    set_threads(1)
+    return _fold_job(job, windows)
+
+
+def _run_jobs_on_ray(jobs: list[tuple], ray_config, tick) -> list:
+    """The fold jobs as Ray tasks on the cluster at ``ray_config.address``, results in job order."""
+    import ray
+
+    from lfo.pipeline.cluster.session import connect, task_options
+    from lfo.pipeline.cluster.tasks import run_tasks
+
+    connect(ray_config.address)
+    refs = {fs: ray.put(w) for fs, w in _JOB_WINDOWS.items()}
+    return run_tasks(_ray_fold_job, [(job, refs[job[0]]) for job in jobs], task_options(ray_config),
+                     desc="events CV on Ray", on_result=lambda i, _r: tick(len(jobs[i][1])), progress=False)
+
+
+def _run_jobs(jobs: list[tuple], workers: int, tick, ray_config=None) -> list:
+    """Run the fold jobs in ``workers`` forked processes (in this one if 1), or as Ray tasks when
+    ``ray_config.address`` names a cluster; results in job order.
+
+    Each job seeds its own training, so the results do not depend on ``workers`` or the cluster.
     """
+    if ray_config is not None and ray_config.address:
+        return _run_jobs_on_ray(jobs, ray_config, tick)
     if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():  # the workers inherit the windows
         results = []
         for job in jobs:
@@ -127,7 +155,7 @@ def _ticker(tick, n: int):
     return lambda _future: tick(n)
 
 
-def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, seed: int = 0) -> dict:
+def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, seed: int = 0, ray_config=None) -> dict:
     """Cross-validate the slot model on ``data_path``, train the best configuration, write reports.
 
     Args:
@@ -136,6 +164,8 @@ def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, see
             ``hparams`` too).
         out_dir: where ``model/``, ``metrics.json``, ``results.md`` and the confusion PNGs go.
         seed: base seed of the fold splits and of training.
+        ray_config: a :class:`lfo.pipeline.cluster.session.RayConfig`; with an ``address``, the folds run
+            as Ray tasks on that cluster instead of forked processes.
 
     Returns:
         A summary dict (best configuration, its mean scores, paths, seconds).
@@ -182,7 +212,7 @@ def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, see
     _JOB_WINDOWS.clear()
     _JOB_WINDOWS.update(windows)
     try:
-        for result in _run_jobs(jobs, workers, bar.update if bar is not None else lambda n: None):
+        for result in _run_jobs(jobs, workers, bar.update if bar is not None else lambda n: None, ray_config):
             for key, run, true, pred in result:
                 runs[key].append(run)
                 held[key].append((true, pred))
