@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-APT_PACKAGES=(libosmesa6 libegl1 libgl1 ffmpeg chromium fonts-dejavu-core)
+APT_PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1 ffmpeg chromium fonts-dejavu-core)  # libegl-mesa0: EGL without a GPU (software)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -176,6 +176,11 @@ def test_events_folds_run_as_ray_tasks_with_the_figures_of_forked_workers(ray_cl
     cfg = {"folds": 2, "split_seeds": 1, "feature_sets": ["quant"], "decoders": ["crf", "independent"],
            "hparams": tiny, "progress": False}
     forked = run_events_stage(data, {**cfg, "workers": 2}, tmp_path / "forked", seed=3)
-    on_ray = run_events_stage(data, cfg, tmp_path / "ray", seed=3, ray_config=RayConfig(address=ray_cluster))
+    import ray
+
+    try:  # this test process joins the cluster as a driver, and leaves it after
+        on_ray = run_events_stage(data, cfg, tmp_path / "ray", seed=3, ray_config=RayConfig(address=ray_cluster))
+    finally:
+        ray.shutdown()
     runs = [json.loads((tmp_path / d / "metrics.json").read_text())["configs"] for d in ("forked", "ray")]
     assert runs[0] == runs[1] and forked["whole"] == on_ray["whole"]
