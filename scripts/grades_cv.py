@@ -32,9 +32,10 @@ ACTIONS = ("closer", "away", "next_to", "past", "around")
 def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict) -> tuple[list, list, list]:
     """Rows (before, after) of every rating, each predicted by the fold that held it out, and the
     change of the held-out takes' figures per fold (what the update made the model forget)."""
+    from lfo.evaluate.grades import rating_rows as rows
     from lfo.models.progress import ProgressModel
     from lfo.models.update import fine_tune_with_grades
-    from lfo.pipeline.grades_feedback import graded, held_out_figures, rows
+    from lfo.pipeline.grades_feedback import graded, held_out_figures
 
     order = np.random.default_rng(seed).permutation(len(ratings))
     before, after, drift = [None] * len(ratings), [None] * len(ratings), []

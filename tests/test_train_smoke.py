@@ -67,3 +67,18 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, problem):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:") and problem in lines[0]
     assert not (tmp_path / "artifacts" / "around" / "progress").exists()
+
+
+@pytest.mark.slow
+def test_models_are_ranked_against_peoples_grades(data, shared_data):
+    ratings = shared_data / "human_grades" / "ratings.json"
+    r = lfo("lfo.train", "task=around", "data=data", "stage=models", "artifacts=graded", f"generalisation.ratings={ratings}",
+            "generalisation.styles=[]", "generalisation.cross_session=false", *TINY_MODEL, cwd=data)
+    assert r.returncode == 0, r.stderr[-2000:]
+    metrics = json.loads((data / "graded" / "metrics.json").read_text())
+    around = metrics["grades"]["around"]
+    assert around["n"] == 30 and -1 <= around["spearman"] <= 1 and around["ci95"][0] <= around["spearman"]
+    assert 0.5 < around["raters"] <= 1  # the two raters' own agreement, the ceiling
+    assert "ρ vs people's grades" in r.stdout
+    held = metrics["progress"]["around"]
+    assert -1 <= held["voc_median"] <= 1 and held["gap_rule"] is not None

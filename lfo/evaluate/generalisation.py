@@ -24,7 +24,7 @@ import numpy as np
 
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import Demonstration
-from lfo.evaluate.metrics import auc
+from lfo.evaluate.metrics import auc, voc
 from lfo.evaluate.rules import evaluate
 
 #: The rows of the table, in order.
@@ -43,7 +43,9 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
         if not own:
             continue
         other = [d for d in demos if d.action != action]
-        f_own = model.final_progress(own)
+        curves = model.progress(own)
+        f_own = np.array([c[-1] for c in curves])
+        vocs = [v for v in (voc(c) for c in curves) if v == v]
         f_other = model.final_progress(other) if other else np.zeros(0)
         value = auc(f_own, f_other)
         performs = np.array([evaluate(d, action) >= 1.0 for d in other], bool)
@@ -52,7 +54,8 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
                                   "final_ge_0.8": float(np.mean(f_own >= 0.8)),
                                   "auc_other": None if value != value else float(value),
                                   "n_other_performing": int(performs.sum()),
-                                  "auc_other_rule": None if rule_value != rule_value else float(rule_value)}
+                                  "auc_other_rule": None if rule_value != rule_value else float(rule_value),
+                                  "voc_median": float(np.median(vocs)) if vocs else None}
     if classifier is not None and demos:
         proba = classifier.predict_proba(demos)
         pred = [classifier.classes[int(k)] for k in proba.argmax(1)]
@@ -78,7 +81,8 @@ def merge(rows: list[dict]) -> dict:
                              "final_ge_0.8": sum(p["final_ge_0.8"] * p["n_own"] for p in parts) / n,
                              "auc_other": _weighted(parts, "auc_other"),
                              "n_other_performing": sum(p.get("n_other_performing", 0) for p in parts),
-                             "auc_other_rule": _weighted(parts, "auc_other_rule")}
+                             "auc_other_rule": _weighted(parts, "auc_other_rule"),
+                             "voc_median": _weighted(parts, "voc_median")}
     clf = [r["classifier"] for r in rows if r["classifier"]]
     if clf:
         n = sum(c["n"] for c in clf)

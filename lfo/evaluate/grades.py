@@ -91,3 +91,20 @@ def markdown(figures: Mapping[str, Mapping], title: str = "") -> str:
         lines.append(f"| {name} | {f['n']} | {f['spearman']:.2f} ({lo:.2f} – {hi:.2f}) | {f['kendall']:.2f} | "
                      f"{f['gap']:.2f} | {f['raters']:.2f} |")
     return "\n".join(lines) + "\n"
+
+
+def rating_rows(ratings, progress) -> list[dict]:
+    """The rows :func:`table` takes, from ``lfo.ratings/1`` ratings and their final progress."""
+    return [{"action": r.action, "progress": float(p), "mean": r.mean, "grades": dict(r.grades)}
+            for r, p in zip(ratings, progress)]
+
+
+def versus_ratings(models: Mapping[str, object], ratings, seed: int = 0) -> dict:
+    """Each model's figures (:func:`table`'s row) on the rated demonstrations of its action, for
+    the actions the ``lfo.ratings/1`` set ``ratings`` grades four times or more."""
+    out = {}
+    for action, model in models.items():
+        mine = [r for r in ratings.ratings if r.action == action]
+        if len(mine) >= 4:
+            out[action] = table(rating_rows(mine, model.final_progress([r.demo for r in mine])), seed)[action]
+    return out

@@ -11,7 +11,7 @@ import numpy as np
 
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import Demonstration
-from lfo.evaluate.metrics import auc, spearman
+from lfo.evaluate.metrics import auc, spearman, voc
 from lfo.evaluate.rules import evaluate
 from lfo.models.classifier import confusion_matrix
 from lfo.models.datasets import CLASSES, ramp, span_frames
@@ -64,9 +64,18 @@ def progress_metrics(model, test: list[Demonstration]) -> dict:
     f_other = model.final_progress(other) if other else np.zeros(0)
     f_rev = model.final_progress([reversed_demo(d) for d in own])
     grades = np.array(rule_grades(own))
+    vocs = [voc(p) for p in curves]
+    vocs = [v for v in vocs if v == v]
+    not_performing = [d for d in other if evaluate(d, model.action) < 1.0]
+    f_fail = model.final_progress(not_performing) if not_performing else np.zeros(0)
+    f_done = f_own[grades >= 1]
     return {
         "n_own": len(own), "n_other": len(other),
         "spearman_median": float(np.median(rhos)), "spearman": [round(r, 4) for r in rhos],
+        # VOC: progress against frame order along each whole take; a curve that only rises games
+        # it, so the gap below says whether the end tells a performance from a non-performance
+        "voc_median": float(np.median(vocs)) if vocs else None,
+        "gap_rule": float(f_done.mean() - f_fail.mean()) if len(f_done) and len(f_fail) else None,
         "final_ge_0.8_fraction": float(np.mean(f_own >= 0.8)),
         "final_ge_0.8_fraction_rule_1": float(np.mean(f_own[grades >= 1] >= 0.8)) if np.any(grades >= 1) else None,
         "own_ids": [demo_id(d) for d in own], "own_rule_grades": grades.tolist(),

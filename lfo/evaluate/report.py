@@ -152,20 +152,35 @@ def report_markdown(report: dict) -> str:
                   "The models stage's protocol (`metrics.json`, `generalisation.md`): held-out takes of the "
                   "performer trained on, of another session, of other people (the 15-class recordings) and of "
                   "scripted performers far from it.", "", gen.table(report["generalisation"])]
+    lines += grades_section(report.get("grades") or {})
     lines += [f"![{p}]({p})" for p in report.get("plots", [])]
     lines += ["", f"Clips: `{report['clips']}` (lfo.clips/1).", ""]
     return "\n".join(lines)
 
 
-def model_generalisation(out: Path) -> dict | None:
-    """The generalisation rows of the models stage that trained this folder's progress model
-    (``metrics.json`` beside it), or None."""
+def model_metrics(out: Path, key: str) -> dict | None:
+    """``key`` of the models stage's ``metrics.json`` in ``out`` (the stage that trained this folder's
+    progress model: ``generalisation``, ``grades``), or None."""
     path = Path(out) / "metrics.json"
     try:
-        rows = json.loads(path.read_text()).get("generalisation") if path.is_file() else None
+        rows = json.loads(path.read_text()).get(key) if path.is_file() else None
     except (OSError, ValueError):
         return None
     return rows if isinstance(rows, dict) else None
+
+
+def grades_section(grades: dict) -> list[str]:
+    """The report's lines on how the progress model ranks people's grades, with the raters' ceiling."""
+    from lfo.evaluate.grades import markdown
+
+    figures = {a: f for a, f in grades.items() if isinstance(f, dict)}
+    if not figures:
+        return []
+    return ["## The progress model against people's grades", "",
+            f"Final progress of the rated demonstrations in `{grades.get('ratings')}` against their mean grade: "
+            "Spearman with its bootstrap 95 % interval, Kendall's τ, the success-failure gap (mean final progress "
+            "of those graded ≥ 7 minus ≤ 3) and the raters' agreement with each other, the ceiling.", "",
+            markdown(figures)]
 
 
 def summary_table(reports: list[dict]) -> str:

@@ -59,7 +59,7 @@ def training_data(artifacts: Path, data: str | None) -> str | None:
 
 
 #: The held-out figures that must not drop (docs/models.md: "not more than 0.02").
-HELD_OUT_KEYS = ("spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed")
+HELD_OUT_KEYS = ("spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed", "voc_median", "gap_rule")
 
 
 def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
@@ -94,12 +94,6 @@ def graded(ratings, scale: tuple[float, float] = (0.0, 10.0)) -> list:
     return [Graded(r.demo, tuple(10.0 * (g - lo) / (hi - lo) for _, g in r.grades)) for r in ratings]
 
 
-def rows(ratings, progress) -> list[dict]:
-    """The rows :func:`lfo.evaluate.grades.table` takes."""
-    return [{"action": r.action, "progress": float(p), "mean": r.mean, "grades": dict(r.grades)}
-            for r, p in zip(ratings, progress)]
-
-
 def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, data: str | None = None,
                         epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
                         point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT, seed: int = 0,
@@ -115,7 +109,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
         raise InputError(f"no progress model at {progress_root}; run `python -m lfo.train task={action}` first")
     data = training_data(artifacts, data)
     t0 = time.perf_counter()
-    from lfo.evaluate.grades import table
+    from lfo.evaluate.grades import rating_rows, table
     from lfo.models import persistence
     from lfo.models.progress import ProgressModel
     from lfo.models.update import fine_tune_with_grades, save_next_version
@@ -126,12 +120,12 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     model = ProgressModel.load(model_dir)
     replay, test = split_replay(artifacts, load_demonstrations(data, seed)[1].demos)
     demos = [r.demo for r in mine]
-    before = table(rows(mine, model.final_progress(demos)), seed)
+    before = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_before = held_out_figures(model, test)
     hist = fine_tune_with_grades(model, graded(mine, ratings.scale), replay, epochs=epochs, lr=lr,
                                  rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, seed=seed,
                                  progress_bar=progress_bar)
-    after = table(rows(mine, model.final_progress(demos)), seed)
+    after = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
     parent = model.version
     folder = save_next_version(model, model_dir, progress_root, hist, ratings=str(Path(ratings_path).resolve()),

@@ -143,6 +143,11 @@ def print_summary(summary: dict) -> None:
     for stage in ("models", "agents", "events"):
         for key, value in headline(summary.get(stage) or {}).items():
             rows.append((f"{stage}: {key}", value))
+    grades = (summary.get("models") or {}).get("grades") or {}
+    if isinstance(grades.get(summary["task"]), dict):
+        g = grades[summary["task"]]
+        rows.append(("models: ρ vs people's grades", f"{g['spearman']:.2f} (95 % CI {g['ci95'][0]:.2f}–{g['ci95'][1]:.2f}; "
+                                                     f"n {g['n']}; the raters agree at {g['raters']:.2f})"))
     rows.append(("seconds", summary["seconds"]))
     width = max(len(str(k)) for k, _ in rows)
     print("\n".join(f"{str(k):<{width}}  {v}" for k, v in rows))

@@ -51,3 +51,49 @@ def test_the_table_has_every_action_and_pooled():
     assert t["closer"]["spearman"] == pytest.approx(1.0) and t["closer"]["kendall"] == pytest.approx(1.0)
     assert t["pooled"]["raters"] == pytest.approx(1.0)
     assert "| pooled | 8 |" in grades.markdown(t)
+
+
+class _FinalIsShare:
+    """A progress model whose final progress is a fixed function of the demonstration (its mover's
+    end x), so the expected figures are known in advance."""
+
+    def __init__(self, sign: float):
+        self.sign = sign
+
+    def final_progress(self, demos):
+        return np.array([self.sign * float(d.poses()[-1, d.moving, 0]) for d in demos])
+
+
+def test_versus_ratings_ranks_each_models_action_against_its_mean_grades(tmp_path):
+    import json
+
+    from lfo.core.ratings import load_ratings
+
+    entries = []
+    for i, g in enumerate([1, 3, 5, 7, 9]):  # the further right the mover ends, the better the grade
+        start = [[-0.2, 0.0, 0.0], [0.2, 0.1, 0.0]]
+        entries.append({"id": f"d{i}", "action": "closer", "grades": [{"rater": "r1", "grade": g}, {"rater": "r2", "grade": g}],
+                        "trajectory": {"format": "lfo.trajectory/1", "action": "closer", "moving": 0,
+                                       "table": [-0.6, -0.4, 0.6, 0.4], "block_size": 0.0762, "start": start,
+                                       "steps": [{"object": 0, "to": [-0.15 + 0.05 * i, 0.0, 0.0]}]}})
+    path = tmp_path / "ratings.json"
+    path.write_text(json.dumps({"format": "lfo.ratings/1", "scale": [0, 10], "ratings": entries}))
+    ratings = load_ratings(path)
+    same = grades.versus_ratings({"closer": _FinalIsShare(1.0), "away": _FinalIsShare(1.0)}, ratings)
+    assert list(same) == ["closer"]  # no ratings of away: no row
+    assert same["closer"]["spearman"] == pytest.approx(1.0) and same["closer"]["n"] == 5
+    assert same["closer"]["raters"] == pytest.approx(1.0)
+    backwards = grades.versus_ratings({"closer": _FinalIsShare(-1.0)}, ratings)
+    assert backwards["closer"]["spearman"] == pytest.approx(-1.0) and backwards["closer"]["gap"] < 0
+
+
+def test_the_report_shows_the_grades_table_with_the_raters_ceiling():
+    from lfo.evaluate.report import grades_section
+
+    rows = [{"action": "around", "progress": p, "mean": m, "grades": {"r1": m, "r2": 10 - m}}
+            for p, m in zip([0.1, 0.4, 0.5, 0.9, 0.95], [1, 3, 6, 8, 9])]
+    lines = grades_section({"ratings": "ratings.json", "around": grades.table(rows)["around"]})
+    text = "\n".join(lines)
+    assert "people's grades" in text and "`ratings.json`" in text
+    assert "| around | 5 | 1.00 (" in text and "| -1.00 |" in text  # rho 1; the two raters disagree fully
+    assert grades_section({"ratings": "ratings.json"}) == []  # no rated action: no section

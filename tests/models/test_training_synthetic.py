@@ -40,6 +40,13 @@ def test_progress_model_separates_own_action_from_others_and_reversed(split):
     assert m["auc_other"] >= 0.95, m
     assert m["auc_reversed"] >= 0.95, m
     assert m["spearman_median"] >= 0.8, m
+    # VOC along the whole take, and the gap a curve that only rises cannot fake: performances end
+    # well above the takes that do not perform "closer"
+    assert m["voc_median"] >= 0.6 and m["gap_rule"] >= 0.5, m
+    from lfo.evaluate.metrics import voc
+
+    curves = model.progress([d for d in test if d.action == "closer"])
+    assert m["voc_median"] == pytest.approx(float(np.median([voc(c) for c in curves])))
 
 
 def test_classifier_tells_the_five_actions_apart(split):

@@ -121,7 +121,8 @@ def run_agents_stage(action: str, progress_model, cfg: AgentsStageConfig | Mappi
     }
     default = results[default_agent]
     report["headline"] = reports.headline(results, default)
-    report["generalisation"] = reports.model_generalisation(out)
+    report["generalisation"] = reports.model_metrics(out, "generalisation")
+    report["grades"] = reports.model_metrics(out, "grades")
     report["plots"] = reports.write_figures(report, curves, demos_by_agent, out)
     report["clips"] = reports.write_clips(action, demos_by_agent, default_agent, int(cfg.clips),
                                           int(cfg.clips_per_agent), version, out)

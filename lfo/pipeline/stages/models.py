@@ -53,6 +53,9 @@ class GeneralisationConfig:
     styles: list = field(default_factory=lambda: sorted(STYLES))  # synthetic-style performers (lfo.synth.performer.STYLES)
     takes: int = 4  # takes per action and style
     cross_session: bool = True  # retrain per held-out session where an action was captured in two or more
+    #: people's grades (lfo.ratings/1) the progress models are ranked against: auto = human_grades/ratings.json
+    #: beside the data folder, if there is one; null = none
+    ratings: Optional[str] = "auto"
 
 
 def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, cfg_model: ModelConfig | Mapping | None,
@@ -124,6 +127,12 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     rows = generalisation_rows(models, clf, train, test, feature_set, cfg, gcfg, seed, data_path, progress_bar)
     metrics["generalisation"] = rows
     atomic.write_text(out_dir / "generalisation.md", generalisation_markdown(rows, action, feature_set))
+    ratings = beside_data(gcfg.ratings, data_path, "human_grades/ratings.json", "generalisation.ratings")
+    if ratings is not None:
+        from lfo.core.ratings import load_ratings
+        from lfo.evaluate.grades import versus_ratings
+
+        metrics["grades"] = {"ratings": str(ratings), **versus_ratings(models, load_ratings(ratings), seed)}
     if cfg.plots:
         from lfo.evaluate import model_plots as plots
 
@@ -175,17 +184,22 @@ def generalisation_rows(models: dict, clf, train: list[Demonstration], test: lis
 
 def recordings_path(setting: str | None, data_path) -> Path | None:
     """The recordings folder: the setting, or (``auto``) ``ecat_learning`` beside the data folder."""
+    return beside_data(setting, data_path, "ecat_learning", "generalisation.recordings")
+
+
+def beside_data(setting: str | None, data_path, name: str, key: str) -> Path | None:
+    """``setting`` as a path (it must exist); ``auto``: ``name`` beside the data folder, if it is there; else None."""
     if not setting:
         return None
     if setting != "auto":
         path = Path(setting).expanduser()
         if not path.exists():
-            raise InputError("no such file or folder (generalisation.recordings)", path)
+            raise InputError(f"no such file or folder ({key})", path)
         return path
     if data_path is None:
         return None
-    beside = Path(data_path).resolve().parent / "ecat_learning"
-    return beside if beside.is_dir() else None
+    beside = Path(data_path).resolve().parent / name
+    return beside if beside.exists() else None
 
 
 def cross_session(models: dict, train: list[Demonstration], test: list[Demonstration], feature_set: str,
