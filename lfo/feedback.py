@@ -3,10 +3,11 @@
 With ``ratings=FILE`` (``lfo.ratings/1``) the grades come from that file instead, and are learnt
 themselves (:mod:`lfo.pipeline.grades_feedback`); ``render=false`` stops after the new version.
 
-1. Grades from the review database (and, optionally, a CSV imported first): clips whose mean
-   grade is above ``positive_above`` (7) become positives, below ``negative_below`` (3)
-   negatives; a rater's "went wrong at step k" mark makes the trajectory from step k on a
-   negative (interactive feedback).
+1. Grades from the review database (and, optionally, a CSV imported first), learnt themselves
+   (``objective=grades``, the default: as with ``ratings=``, the captures replayed against
+   forgetting), or, with ``objective=thresholds``, clips whose mean grade is above
+   ``positive_above`` (7) as positives and below ``negative_below`` (3) as negatives; a rater's
+   "went wrong at step k" mark makes the trajectory from step k on a negative (interactive feedback).
 2. The progress model (newest version under ``<artifacts>/progress``) is updated into a *new*
    version folder (``lfo.models.update``); the old one is kept.
 3. The agent re-performs the rated clips' layouts with the new model, and the clips are
@@ -58,9 +59,15 @@ def main(cfg) -> int:
         lr=float(cfg.lr), seed=int(cfg.seed), time_budget=float(cfg.time_budget) if cfg.time_budget else None,
         sim=str(cfg.sim), view=None if cfg.view is None else str(cfg.view), inset=bool(cfg.inset),
         width=int(cfg.width), height=int(cfg.height),
-        per_rater=None if cfg.per_rater is None else int(cfg.per_rater))
-    print(f"feedback {action}: {res.positives} positives, {res.negatives} negatives ({res.marked} from marked steps) "
-          f"-> progress model {res.old_version} updated to {res.new_version} at {res.model_dir} (old kept)")
+        per_rater=None if cfg.per_rater is None else int(cfg.per_rater), objective=str(cfg.objective),
+        data=None if cfg.data is None else str(cfg.data),
+        grade_options={"epochs": int(cfg.grade_epochs), "rank_weight": float(cfg.rank_weight),
+                       "point_weight": float(cfg.point_weight), "full_at": float(cfg.full_at)})
+    learnt = (f"{res.graded} graded clips learnt by their grades ({res.marked} marked steps as negatives)"
+              if res.objective == "grades" else
+              f"{res.positives} positives, {res.negatives} negatives ({res.marked} from marked steps)")
+    print(f"feedback {action}: {learnt} -> progress model {res.old_version} updated to {res.new_version} at "
+          f"{res.model_dir} (old kept)")
     print(f"re-performed {res.pairs} layouts -> {res.clips_dir / 'manifest.json'}; A/B experiment "
           f"{res.experiment!r} ({res.pairs} pairs) queued in {db}")
     print(json.dumps({"model": str(res.model_dir), "clips": str(res.clips_dir), "experiment": res.experiment}))

@@ -1,8 +1,10 @@
 """The feedback loop as a library call: human grades -> training sets -> a new model version -> new clips.
 
-1. Grades from the review store become demonstrations (:func:`feedback_sets`): clips whose mean
-   grade is above ``positive_above`` (7) are positives, below ``negative_below`` (3) negatives; a
-   rater's "went wrong at step k" mark makes the trajectory from step k on a negative.
+1. Grades from the review store become demonstrations (:func:`feedback_sets`). By default
+   (``objective="grades"``) each graded clip is learnt with its grades themselves (:func:`grade_update`);
+   with ``objective="thresholds"``, clips whose mean grade is above ``positive_above`` (7) are
+   positives and below ``negative_below`` (3) negatives. Either way a rater's "went wrong at step
+   k" mark makes the trajectory from step k on a negative.
 2. The progress model (newest version under ``<artifacts>/progress``) is updated into a *new*
    version folder (:mod:`lfo.models.update`); the old one is kept.
 3. The agent re-performs the rated clips' layouts with the new model and the clips are rendered
@@ -35,6 +37,10 @@ class FeedbackSets:
     negative_clips: list[str] = dataclasses.field(default_factory=list)
     marked: list[tuple[str, int]] = dataclasses.field(default_factory=list)  # (clip, wrong step)
     mean_grades: dict[str, float] = dataclasses.field(default_factory=dict)
+    #: every graded clip's demonstration and its grades (what the grade objective learns from)
+    graded: list = dataclasses.field(default_factory=list)
+    #: the "went wrong at step k" parts alone (negatives under either objective)
+    marked_parts: list = dataclasses.field(default_factory=list)
 
 
 @dataclass
@@ -48,6 +54,8 @@ class FeedbackResult:
     clips_dir: Path
     experiment: str
     pairs: int
+    objective: str = "thresholds"
+    graded: int = 0
 
 
 def rated_version(store, action: str, version: str | None) -> str:
@@ -74,8 +82,15 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
                  interactive: bool = True, version: str | None = None, out: Path | None = None,
                  epochs: int = 8, lr: float = 1e-3, seed: int = 0, time_budget: float | None = 5.0,
                  sim: str = "2d", view: str | None = None, inset: bool = True, width: int = 640,
-                 height: int = 480, per_rater: int | None = None, progress_bar: bool = True) -> FeedbackResult:
-    """The whole loop (see the module docstring); returns what it made."""
+                 height: int = 480, per_rater: int | None = None, progress_bar: bool = True,
+                 objective: str = "grades", data: str | None = None, grade_options: dict | None = None) -> FeedbackResult:
+    """The whole loop (see the module docstring); returns what it made.
+
+    ``objective="grades"`` learns the grades themselves, as ``lfo.feedback ratings=FILE`` does
+    (:func:`grade_update`: pairwise with the raters' disagreement as noise, final progress against
+    the mean grade, the captures in ``data`` replayed against forgetting, the marked steps as
+    negatives); ``"thresholds"`` keeps the clips above ``positive_above`` / below ``negative_below``.
+    """
     from lfo.core.layouts import Layout
     from lfo.models.persistence import latest_model_dir
     from lfo.models.progress import ProgressModel
@@ -84,18 +99,27 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
     from lfo.pipeline.render import render_batch
     from lfo.sim2d import Table
 
+    if objective not in ("grades", "thresholds"):
+        raise InputError(f"objective={objective}: expected grades (learn the grades themselves) or thresholds")
     old_version = rated_version(store, action, version)
     fb = feedback_sets(store, action, positive_above, negative_below, model_version=old_version,
                        interactive=interactive)
-    if not fb.positives and not fb.negatives:
+    if objective == "grades" and len(fb.graded) < 2:
+        raise InputError(f"no feedback for {action!r} (model {old_version}): the grade objective needs two graded "
+                         f"clips with trajectories, found {len(fb.graded)}", store.path)
+    if objective == "thresholds" and not fb.positives and not fb.negatives:
         raise InputError(f"no feedback for {action!r} (model {old_version}): no clip has a mean grade above "
                          f"{positive_above} or below {negative_below}, and no step is marked", store.path)
     progress_root = artifacts / "progress"
     if not progress_root.is_dir():
         raise InputError(f"no progress model at {progress_root}; run `python -m lfo.train task={action}` first")
     model_dir = latest_model_dir(progress_root)
-    new_dir = update(model_dir, fb.positives, fb.negatives, progress_root, epochs=epochs, lr=lr, seed=seed,
-                     progress_bar=progress_bar)
+    if objective == "grades":
+        new_dir = grade_update(fb, model_dir, artifacts, data=data, lr=lr, seed=seed, progress_bar=progress_bar,
+                               **(grade_options or {}))
+    else:
+        new_dir = update(model_dir, fb.positives, fb.negatives, progress_root, epochs=epochs, lr=lr, seed=seed,
+                         progress_bar=progress_bar)
     model = ProgressModel.load(new_dir)
     new_version = str(model.version)
 
@@ -119,7 +143,30 @@ def run_feedback(store, action: str, artifacts: Path, *, agent_name: str = "gree
     exp = store.ensure_experiment(name, "ab", pairs, title=f"A/B: {action} {old_version} vs {new_version}",
                                   per_rater=per_rater)
     return FeedbackResult(str(old_version), new_version, new_dir, len(fb.positive_clips),
-                          len(fb.negatives), len(fb.marked), out, exp.name, len(pairs))
+                          len(fb.negatives), len(fb.marked), out, exp.name, len(pairs), objective, len(fb.graded))
+
+
+def grade_update(fb: FeedbackSets, model_dir: Path, artifacts: Path, *, data: str | None = None, lr: float = 1e-3,
+                 seed: int = 0, progress_bar: bool = True, **options) -> Path:
+    """The review store's grades learnt themselves into the next model version; its folder.
+
+    The same update as ``ratings=FILE`` (:mod:`lfo.pipeline.grades_feedback`, its measured
+    settings unless ``options`` say otherwise: ``epochs``, ``rank_weight``, ``point_weight``,
+    ``full_at``), with the store's marked steps as negatives.
+    """
+    from lfo.models.progress import ProgressModel
+    from lfo.models.update import fine_tune_with_grades, save_next_version
+    from lfo.pipeline import grades_feedback as gf
+    from lfo.pipeline.train import load_demonstrations
+
+    settings = {"epochs": gf.EPOCHS, "rank_weight": gf.RANK_WEIGHT, "point_weight": gf.POINT_WEIGHT,
+                "full_at": gf.FULL_AT, **options}
+    replay, _ = gf.split_replay(artifacts, load_demonstrations(gf.training_data(artifacts, data), seed)[1].demos)
+    model = ProgressModel.load(model_dir)
+    hist = fine_tune_with_grades(model, fb.graded, replay, negatives=fb.marked_parts, lr=lr, seed=seed,
+                                 progress_bar=progress_bar, **settings)
+    return save_next_version(model, model_dir, artifacts / "progress", hist, objective="grades",
+                             rated=len(fb.graded), marked=len(fb.marked_parts), replay=len(replay), **settings)
 
 
 def feedback_sets(store, action: str, positive_above: float = 7.0, negative_below: float = 3.0,
@@ -146,6 +193,9 @@ def feedback_sets(store, action: str, positive_above: float = 7.0, negative_belo
         demo = Demonstration.from_json(json.loads(trajs[cid]), where=f"clip {cid}")
         mean = float(np.mean(gs))
         out.mean_grades[cid] = mean
+        from lfo.models.ranking import Graded  # torch: only once grades are there to learn
+
+        out.graded.append(Graded(demo, tuple(float(g) for g in gs)))
         if mean > positive_above:
             out.positives.append(demo)
             out.positive_clips.append(cid)
@@ -156,6 +206,7 @@ def feedback_sets(store, action: str, positive_above: float = 7.0, negative_belo
             seg = demonstration_from_step(demo, k)
             if seg is not None:
                 out.negatives.append(seg)
+                out.marked_parts.append(seg)
                 out.marked.append((cid, k))
     return out
 

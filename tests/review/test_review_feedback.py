@@ -44,7 +44,8 @@ def write_clips(folder, demos, version):
     write_json(folder / "manifest.json", {"format": "lfo.clips/1", "clips": clips})
 
 
-def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_path, capsys):
+@pytest.mark.parametrize("objective", ["grades", "thresholds"])
+def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_path, capsys, objective):
     import torch
 
     from lfo.evaluate.agreement import correlation as spearman
@@ -82,15 +83,16 @@ def test_feedback_makes_a_better_new_version_and_queues_the_ab_experiment(tmp_pa
 
     code = run_command("feedback", main, [
         "task=around", f"db={db}", f"artifacts={artifacts}", "epochs=8", "planner=greedy_continuous",
-        "time_budget=0.3", "sim=2d", "width=48", "height=32", "inset=false"])
+        "time_budget=0.3", "sim=2d", "width=48", "height=32", "inset=false", f"objective={objective}"])
     assert code == 0
     out = capsys.readouterr().out
     assert "queued" in out and "ab-around-v1-vs-v2" in out
+    assert ("8 graded clips learnt by their grades (1 marked steps" in out) == (objective == "grades"), out
 
     # a new version beside the old one, which is untouched
     assert (artifacts / "progress" / "model.pt").read_bytes() == old_weights
     new = ProgressModel.load(artifacts / "progress" / "v2")
-    assert new.version == "v2"
+    assert new.version == "v2" and new.info.get("objective", "thresholds") == objective
     s = Store(db)
     mean = [np.mean([r["grade"] for r in s.answer_rows() if r["kind"] == "grade" and r["clip_a"] == c])
             for c in (f"around-{i:03d}-greedy-continuous-v1" for i in range(len(demos)))]
