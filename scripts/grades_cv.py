@@ -29,30 +29,31 @@ sys.path.insert(0, str(REPO))  # noqa: E402  (run from anywhere, without install
 ACTIONS = ("closer", "away", "next_to", "past", "around")
 
 
-def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict) -> tuple[list, list, list]:
-    """Rows (before, after) of every rating, each predicted by the fold that held it out, and the
-    change of the held-out takes' figures per fold (what the update made the model forget)."""
+def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict) -> tuple[list, list, list, list]:
+    """Rows (before, after) of every rating, each predicted by the fold that held it out, the
+    change of the held-out takes' figures per fold (what the update made the model forget), and
+    the share of each fold's update the forgetting guard let through."""
     from lfo.evaluate.grades import rating_rows as rows
     from lfo.models.progress import ProgressModel
-    from lfo.models.update import fine_tune_with_grades
-    from lfo.pipeline.grades_feedback import graded, held_out_figures
+    from lfo.pipeline.grades_feedback import graded, guarded_update, held_out_figures
 
     order = np.random.default_rng(seed).permutation(len(ratings))
-    before, after, drift = [None] * len(ratings), [None] * len(ratings), []
+    before, after, drift, shares = [None] * len(ratings), [None] * len(ratings), [], []
     base = held_out_figures(ProgressModel.load(model_dir), takes)
     for k, test in enumerate(np.array_split(order, folds)):
         train = [ratings[i] for i in order if i not in set(test.tolist())]
         held = [ratings[i] for i in test]
         model = ProgressModel.load(model_dir)
         p0 = model.final_progress([r.demo for r in held])
-        fine_tune_with_grades(model, graded(train), replay, seed=seed * 100 + k, **settings)
+        hist = guarded_update(model, graded(train), replay, seed=seed * 100 + k, **settings)
+        shares.append((hist.get("guard") or {}).get("share", 1.0))
         p1 = model.final_progress([r.demo for r in held])
         for i, r0, r1 in zip(test, rows(held, p0), rows(held, p1)):
             before[i], after[i] = r0, r1
         now = held_out_figures(model, takes)
         if base and now:
-            drift.append({key: now[key] - base[key] for key in base})
-    return before, after, drift
+            drift.append({key: now[key] - base[key] for key in base if key in now})
+    return before, after, drift, shares
 
 
 def mean_tables(tables: list[dict]) -> dict:
@@ -80,6 +81,8 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--rank-weight", type=float, default=None)
     ap.add_argument("--point-weight", type=float, default=None)
     ap.add_argument("--full-at", type=float, default=None, help="mean grade whose final-progress target is 1")
+    ap.add_argument("--guard", type=float, default=None,
+                    help="the forgetting guard's largest drop on the replayed captures (default 0.02; -1 = no guard)")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -96,19 +99,21 @@ def main(argv: list[str]) -> dict:
     settings = {"epochs": args.epochs or gf.EPOCHS, "lr": args.lr or gf.LR,
                 "rank_weight": gf.RANK_WEIGHT if args.rank_weight is None else args.rank_weight,
                 "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight,
-                "full_at": args.full_at or gf.FULL_AT}
+                "full_at": args.full_at or gf.FULL_AT,
+                "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard)}
     ratings = load_ratings(args.ratings)
     captures = load_demonstrations(args.data, 0)[1].demos
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()
-    befores, afters, drifts = [], [], {a: [] for a in actions}
+    befores, afters, drifts, shares = [], [], {a: [] for a in actions}, {a: [] for a in actions}
     for seed in seeds:
         rb, ra = [], []
         for action in actions:
             model_dir = version_dir(Path(args.artifacts) / action / "progress", args.version)
             replay, takes = gf.split_replay(Path(args.artifacts) / action, captures)
-            b, a, drift = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed, settings)
+            b, a, drift, share = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed, settings)
+            shares[action] += share
             rb += b
             ra += a
             drifts[action] += drift
@@ -118,7 +123,9 @@ def main(argv: list[str]) -> dict:
     result = {"format": "lfo.grades-cv/1", "ratings": str(Path(args.ratings).resolve()), "folds": args.folds,
               "seeds": seeds, "settings": settings, "before": mean_tables(befores), "after": mean_tables(afters),
               "per_seed": {"before": befores, "after": afters},
-              "held_out_change": {a: {k: float(np.mean([d[k] for d in ds])) for k in ds[0]} for a, ds in drifts.items() if ds},
+              "held_out_change": {a: {k: float(np.mean([d[k] for d in ds if k in d])) for k in ds[0]}
+                                  for a, ds in drifts.items() if ds},
+              "guard_share": {a: float(np.mean(v)) for a, v in shares.items() if v},
               "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     write_json(out / "grades_cv.json", result)
@@ -128,7 +135,9 @@ def main(argv: list[str]) -> dict:
         md += ("\nChange of the held-out takes' figures after the update (mean over folds; the takes are never "
                "replayed):\n\n| | " + " | ".join(gf.HELD_OUT_KEYS) + " |\n" + "|---" * (len(gf.HELD_OUT_KEYS) + 1) + "|\n")
         for a, ch in result["held_out_change"].items():
-            md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" for k in gf.HELD_OUT_KEYS) + " |\n"
+            md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" if k in ch else "—" for k in gf.HELD_OUT_KEYS) + " |\n"
+        md += ("\nShare of the update the forgetting guard let through (mean over folds): "
+               + ", ".join(f"{a} {v:.2f}" for a, v in result["guard_share"].items()) + "\n")
     write_text(out / "grades_cv.md", md)
     print(md)
     return result

@@ -152,21 +152,22 @@ def grade_update(fb: FeedbackSets, model_dir: Path, artifacts: Path, *, data: st
 
     The same update as ``ratings=FILE`` (:mod:`lfo.pipeline.grades_feedback`, its measured
     settings unless ``options`` say otherwise: ``epochs``, ``rank_weight``, ``point_weight``,
-    ``full_at``), with the store's marked steps as negatives.
+    ``full_at``, ``guard``), with the store's marked steps as negatives and the forgetting guard.
     """
     from lfo.models.progress import ProgressModel
-    from lfo.models.update import fine_tune_with_grades, save_next_version
+    from lfo.models.update import save_next_version
     from lfo.pipeline import grades_feedback as gf
     from lfo.pipeline.train import load_demonstrations
 
     settings = {"epochs": gf.EPOCHS, "rank_weight": gf.RANK_WEIGHT, "point_weight": gf.POINT_WEIGHT,
-                "full_at": gf.FULL_AT, **options}
+                "full_at": gf.FULL_AT, "guard": gf.GUARD, **options}
     replay, _ = gf.split_replay(artifacts, load_demonstrations(gf.training_data(artifacts, data), seed)[1].demos)
     model = ProgressModel.load(model_dir)
-    hist = fine_tune_with_grades(model, fb.graded, replay, negatives=fb.marked_parts, lr=lr, seed=seed,
-                                 progress_bar=progress_bar, **settings)
+    hist = gf.guarded_update(model, fb.graded, replay, negatives=fb.marked_parts, lr=lr, seed=seed,
+                             progress_bar=progress_bar, **settings)
     return save_next_version(model, model_dir, artifacts / "progress", hist, objective="grades",
-                             rated=len(fb.graded), marked=len(fb.marked_parts), replay=len(replay), **settings)
+                             rated=len(fb.graded), marked=len(fb.marked_parts), replay=len(replay),
+                             guard_share=(hist.get("guard") or {}).get("share"), **settings)
 
 
 def feedback_sets(store, action: str, positive_above: float = 7.0, negative_below: float = 3.0,

@@ -75,6 +75,55 @@ def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
     return [d for d in demos if demo_id(d) not in held], [d for d in demos if demo_id(d) in held]
 
 
+#: The forgetting guard: the most a guarded figure of the model's action on the replayed captures
+#: may drop in an update, and those figures (docs/models.md "Human grades").
+GUARD = 0.02
+GUARDED = ("final_ge_0.8_fraction", "auc_other", "auc_reversed")
+#: The shares of the update tried, largest first, until the guard holds (0 = the model as it was).
+MIXES = (1.0, 0.75, 0.5, 0.35, 0.2, 0.1, 0.0)
+
+
+def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, **settings) -> dict:
+    """:func:`lfo.models.update.fine_tune_with_grades`, then the forgetting guard; the history,
+    with the guard's ``{"share", "before", "after"}``.
+
+    The grades pull final progress of the rated demonstrations towards their mean grade, and
+    captured takes that look alike follow them down. So the update is taken only as far as
+    the captures allow: the weights become ``(1 - a) old + a new`` for the largest share ``a``
+    of :data:`MIXES` at which no :data:`GUARDED` figure of the model's action on the replayed
+    captures (its training takes, never the held-out ones) falls by more than ``guard``
+    (mixing fine-tuned weights with their start keeps what the start knew: WiSE-FT, Wortsman
+    et al. 2022). ``guard=None`` takes the whole update.
+    """
+    import copy
+
+    from lfo.models.update import fine_tune_with_grades
+
+    old = copy.deepcopy(model.net.state_dict())
+    base = _guarded(model, replay) if guard is not None else None
+    hist = fine_tune_with_grades(model, graded, replay, **settings)
+    if base is None:
+        return hist
+    new = copy.deepcopy(model.net.state_dict())
+    for share in MIXES:
+        model.net.load_state_dict({k: (1 - share) * old[k] + share * new[k] if old[k].is_floating_point() else new[k]
+                                   for k in old})
+        now = _guarded(model, replay)
+        if all(now[k] >= base[k] - guard for k in base):
+            break
+    model.net.eval()
+    hist["guard"] = {"share": share, "max_drop": guard, "before": base, "after": now}
+    return hist
+
+
+def _guarded(model, demos: list) -> dict:
+    from lfo.evaluate.heldout import progress_metrics
+
+    model.net.eval()
+    m = progress_metrics(model, demos)
+    return {k: float(m[k]) for k in GUARDED if m.get(k) is not None}
+
+
 def held_out_figures(model, test: list) -> dict | None:
     """The headline held-out figures of ``model`` on ``test`` (None without held-out takes of its action)."""
     from lfo.evaluate.heldout import progress_metrics
@@ -82,7 +131,7 @@ def held_out_figures(model, test: list) -> dict | None:
     if not any(d.action == model.action for d in test):
         return None
     m = progress_metrics(model, test)
-    return {k: m[k] for k in HELD_OUT_KEYS}
+    return {k: m[k] for k in HELD_OUT_KEYS if m.get(k) is not None}
 
 
 def graded(ratings, scale: tuple[float, float] = (0.0, 10.0)) -> list:
@@ -97,7 +146,7 @@ def graded(ratings, scale: tuple[float, float] = (0.0, 10.0)) -> list:
 def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, data: str | None = None,
                         epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
                         point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT, seed: int = 0,
-                        render: bool = False,
+                        guard: float | None = GUARD, render: bool = False,
                         render_options: dict | None = None, progress_bar: bool = True) -> GradesFeedback:
     """The update (see the module docstring); every input is checked before the model is loaded."""
     from lfo.core.ratings import load_ratings
@@ -112,7 +161,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     from lfo.evaluate.grades import rating_rows, table
     from lfo.models import persistence
     from lfo.models.progress import ProgressModel
-    from lfo.models.update import fine_tune_with_grades, save_next_version
+    from lfo.models.update import save_next_version
     from lfo.pipeline.train import load_demonstrations
     from lfo.utils.atomic import write_json
 
@@ -122,9 +171,9 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     demos = [r.demo for r in mine]
     before = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_before = held_out_figures(model, test)
-    hist = fine_tune_with_grades(model, graded(mine, ratings.scale), replay, epochs=epochs, lr=lr,
-                                 rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, seed=seed,
-                                 progress_bar=progress_bar)
+    hist = guarded_update(model, graded(mine, ratings.scale), replay, guard=guard, epochs=epochs, lr=lr,
+                          rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, seed=seed,
+                          progress_bar=progress_bar)
     after = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
     parent = model.version
@@ -135,7 +184,9 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     write_json(folder / "feedback.json", {"format": "lfo.grades-feedback/1", "action": model.action,
                                           "parent": parent, "version": tag, "ratings": len(mine),
                                           "settings": {"epochs": epochs, "lr": lr, "rank_weight": rank_weight,
-                                                       "point_weight": point_weight, "full_at": full_at, "seed": seed},
+                                                       "point_weight": point_weight, "full_at": full_at, "seed": seed,
+                                                       "guard": guard},
+                                          "guard": hist.get("guard"),
                                           "in_sample": {"before": before, "after": after},
                                           "held_out": {"takes": len(test), "before": held_before, "after": held_after},
                                           "seconds": seconds})

@@ -49,9 +49,10 @@ def connect(address: str | None = None) -> dict:
     if not ray.is_initialized():
         kwargs = dict(include_dashboard=False, logging_level=logging.WARNING, log_to_driver=True)
         if address:
+            _reachable(address)
             kwargs["address"] = address
-        else:
-            kwargs["num_cpus"] = os.cpu_count() or 1
+        else:  # "local": a Ray of its own, even where a `ray start` cluster runs on this machine
+            kwargs.update(address="local", num_cpus=os.cpu_count() or 1)
         try:
             ray.init(**kwargs)
         except (ConnectionError, RuntimeError, ValueError) as exc:
@@ -60,6 +61,22 @@ def connect(address: str | None = None) -> dict:
     res = ray.cluster_resources()
     return {"address": ray.get_runtime_context().gcs_address, "cpus": int(res.get("CPU", 0)),
             "gpus": int(res.get("GPU", 0)), "nodes": sum(1 for n in ray.nodes() if n.get("Alive"))}
+
+
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """Refuse at once a ``HOST:PORT`` where nothing listens (``ray.init`` would retry for minutes)."""
+    import socket
+
+    if address == "auto":
+        return
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        raise InputError(f"ray.address={address}: expected HOST:PORT (the head's, from `ray start --head`) or auto")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise InputError(f"ray.address={address}: no Ray cluster answers there ({exc.strerror or exc}); start one with "
+                         "`ray start --head` or leave ray.address unset") from None
 
 
 def here() -> dict:

@@ -1,0 +1,53 @@
+"""The forgetting guard of the grade update: grades that contradict the captures cannot undo them.
+
+A small real progress model of "closer" is told, by grades, that its own captured takes are
+failures (grade 0). Unguarded, the update drags those takes' final progress down; guarded, only
+as much of the update is kept as leaves the replayed captures' figures within 0.02.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def model_and_takes():
+    from lfo.capture.demos import load_captures
+    from lfo.models.progress import train_progress
+    from lfo.synth.default_data import default_dataset
+
+    demos = load_captures(default_dataset(0), margin=15).demos
+    model, _ = train_progress(demos, "closer", "qual", {"hidden": 32, "ensemble": 1, "sweep": False},
+                              {"max_epochs": 12, "patience": 4, "batches_per_epoch": 12},
+                              {"rigid": 1, "warps": [1.6], "scale": 0, "departures": []}, seed=0, progress_bar=False)
+    return model, demos
+
+
+def _contradicting(demos):
+    from lfo.models.ranking import Graded
+
+    own = [d for d in demos if d.action == "closer"]
+    return [Graded(d, (0.0, 1.0)) for d in own[:6]] + [Graded(d, (9.0, 10.0)) for d in demos if d.action == "away"][:6]
+
+
+def test_the_guard_keeps_the_captures_figures_where_the_grades_would_drag_them(model_and_takes):
+    from lfo.pipeline.grades_feedback import GUARDED, _guarded, guarded_update
+
+    base_model, demos = model_and_takes
+    settings = {"epochs": 12, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0, "seed": 0}
+    free = copy.deepcopy(base_model)
+    guarded = copy.deepcopy(base_model)
+    before = _guarded(base_model, demos)
+    hist_free = guarded_update(free, _contradicting(demos), demos, guard=None, **settings)
+    hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, **settings)
+    unguarded = _guarded(free, demos)
+    assert "guard" not in hist_free
+    assert any(unguarded[k] < before[k] - 0.02 for k in GUARDED), (before, unguarded)  # the grades do drag them
+    g = hist["guard"]
+    assert g["before"] == pytest.approx(before) and g["share"] < 1.0
+    assert all(g["after"][k] >= before[k] - 0.02 for k in GUARDED), g
+    assert _guarded(guarded, demos) == pytest.approx(g["after"])  # the model is left with the weights measured
