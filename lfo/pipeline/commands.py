@@ -19,11 +19,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from lfo.core.actions import parse_action
 from lfo.models.config import FLAT_KEYS, ModelConfig
+from lfo.pipeline.model_file import is_model_file, model_file_overrides
 from lfo.utils.cli import CONFIG_DIR, fail
 from lfo.utils.errors import InputError
 
 #: Commands whose config has a ``task`` group.
-TASK_COMMANDS = ("train", "perform", "render", "score", "classify", "feedback")
+TASK_COMMANDS = ("train", "perform", "render", "score", "classify", "feedback", "tune")
+#: Commands whose config has a ``model`` group (``model=lstm``, or ``model=FILE.yaml``: :mod:`.model_file`).
+MODEL_COMMANDS = ("train", "tune")
 
 #: Each command's output settings: key -> True for a folder, False for a file. They are checked
 #: writable (:func:`lfo.utils.atomic.check_writable`) before the command starts its work.
@@ -31,7 +34,7 @@ OUTPUTS: dict[str, dict[str, bool]] = {
     "qsr": {"out": False}, "score": {"out": False}, "classify": {"out": False}, "events": {"out": False},
     "capture": {"out": False, "plot": True}, "replay": {"out": False}, "synth": {"out": True},
     "perform": {"out": True}, "render": {"out": True}, "feedback": {"out": True},
-    "review": {"db": False, "codes": False},
+    "review": {"db": False, "codes": False}, "tune": {"out": True},
 }
 
 
@@ -51,7 +54,9 @@ def upgrade_overrides(config_name: str, argv: Sequence[str]) -> tuple[list[str],
       InputError listing the actions);
     - ``lfo.train task=events`` is ``pipeline=events``, and its ``task.<key>`` are ``events.<key>``;
     - the flat model keys (``model.hidden``, ``model.classifier_pool``) gain their section
-      (``model.network.hidden``, ``model.classifier.pool``); ``model.layers`` sets both networks.
+      (``model.network.hidden``, ``model.classifier.pool``); ``model.layers`` sets both networks;
+    - ``model=FILE.yaml`` (``lfo.train``, ``lfo.tune``) is the ``model.<section>.<key>=...``
+      overrides the file holds (:mod:`lfo.pipeline.model_file`; a bad file is an InputError naming it).
     """
     out, notes = [], []
     parts = [_split(a) for a in argv]
@@ -65,7 +70,11 @@ def upgrade_overrides(config_name: str, argv: Sequence[str]) -> tuple[list[str],
             out.append(arg)
             continue
         prefix, key, value = p
-        if key == "task" and config_name in TASK_COMMANDS:
+        if key == "model" and config_name in MODEL_COMMANDS and is_model_file(value):
+            expanded = model_file_overrides(value, prefix)
+            out += expanded
+            notes.append(f"model={value} is " + (" ".join(expanded) if expanded else "no setting (an empty file)"))
+        elif key == "task" and config_name in TASK_COMMANDS:
             if events:
                 out.append("pipeline=events")
                 notes.append("task=events is pipeline=events")
@@ -76,7 +85,7 @@ def upgrade_overrides(config_name: str, argv: Sequence[str]) -> tuple[list[str],
         elif events and key.startswith("task."):
             out.append(f"{prefix}events.{key[len('task.'):]}={value}")
             notes.append(f"{key} is events.{key[len('task.'):]}")
-        elif config_name == "train" and key.startswith("model.") and key.count(".") == 1:
+        elif config_name in MODEL_COMMANDS and key.startswith("model.") and key.count(".") == 1:
             flat = key[len("model."):]
             if flat == "layers":
                 out += [f"{prefix}model.network.layers={value}", f"{prefix}model.classifier.layers={value}"]

@@ -15,6 +15,8 @@ from typing import Any, List, Optional
 from omegaconf import MISSING
 
 from lfo.features.qsr import QSRParams
+from lfo.models.config import ModelConfig
+from lfo.pipeline.cluster.session import RayConfig
 
 
 @dataclass
@@ -51,6 +53,9 @@ class PerformConfig:
     time_budget: Optional[float] = 5.0  # seconds per demonstration
     speed: Optional[float] = None  # m/s; null = the model's measured speed
     version: Optional[str] = None  # the progress model version (v1, v2, ...; null = the newest)
+    engine: str = "local"  # local = this process; ray = layouts split across Ray workers (docs/cluster.md)
+    workers: int = 0  # with engine=ray: tasks to split into (0 = one per CPU of the cluster)
+    ray: RayConfig = field(default_factory=RayConfig)  # the cluster (ray.address) and what each task asks for
 
 
 @dataclass
@@ -75,6 +80,9 @@ class RenderConfig:
     width: int = 640
     height: int = 480
     version: Optional[str] = None  # the progress model version (v1, v2, ...; null = the newest)
+    engine: str = "local"  # local = this process; ray = layouts and clips split across Ray workers, each with its own renderer
+    workers: int = 0  # with engine=ray: tasks to split into (0 = one per CPU of the cluster)
+    ray: RayConfig = field(default_factory=RayConfig)  # the cluster (ray.address); ray.num_gpus > 0 renders with EGL
 
 
 @dataclass
@@ -187,8 +195,11 @@ class FeedbackConfig:
     db: str = "review.sqlite"  # the review database (python -m lfo.review db=...)
     artifacts: Optional[str] = None  # default artifacts/<task>/; its progress/ holds the model versions
     grades: Optional[str] = None  # optional CSV to import first: rater, clip, grade[, comment][, wrong_step]
-    positive_above: float = 7.0  # mean grade above this -> positive
-    negative_below: float = 3.0  # mean grade below this -> negative
+    #: grades = learn the grades themselves (pairwise + final progress vs mean grade, the captures replayed,
+    #: as ratings= does: rank_weight, point_weight, full_at, grade_epochs, data); thresholds = the two below
+    objective: str = "grades"
+    positive_above: float = 7.0  # objective=thresholds: mean grade above this -> positive
+    negative_below: float = 3.0  # objective=thresholds: mean grade below this -> negative
     interactive: bool = True  # a rater's "went wrong at step k" mark -> the trajectory from step k on is a negative
     version: Optional[str] = None  # learn from and re-perform the clips of this model version (null = the most graded)
     out: Optional[str] = None  # folder for the new clips (default <artifacts>/clips-<new version>)
@@ -205,11 +216,11 @@ class FeedbackConfig:
     per_rater: Optional[int] = None  # A/B items per rater (null = all)
     ratings: Optional[str] = None  # an lfo.ratings/1 file: learn from its grades instead of the review database
     render: bool = True  # with ratings=: re-perform and render the rated layouts with the new model
-    data: Optional[str] = None  # with ratings=: the captures replayed against forgetting (null = what lfo.train used)
-    grade_epochs: int = 16  # with ratings=: epochs of the grade update (lfo.pipeline.grades_feedback)
-    rank_weight: float = 0.25  # with ratings=: weight of the pairwise (Bradley-Terry) grade objective
-    point_weight: float = 2.0  # with ratings=: weight of final progress against the mean grade
-    full_at: float = 10.0  # with ratings=: the mean grade (0..10) whose final-progress target is 1
+    data: Optional[str] = None  # the grade objective: the captures replayed against forgetting (null = what lfo.train used)
+    grade_epochs: int = 16  # the grade objective's epochs (lfo.pipeline.grades_feedback)
+    rank_weight: float = 0.25  # the grade objective: weight of the pairwise (Bradley-Terry) term
+    point_weight: float = 2.0  # the grade objective: weight of final progress against the mean grade
+    full_at: float = 10.0  # the grade objective: the mean grade (0..10) whose final-progress target is 1
 
 
 @dataclass
@@ -232,3 +243,34 @@ COMMANDS: dict[str, type] = {
 
 #: Commands whose config has an ``agent`` group (registering the agents' schemas imports torch).
 AGENT_COMMANDS = ("train", "perform", "render", "feedback")
+
+
+@dataclass
+class TuneConfig:
+    """``python -m lfo.tune``: the progress model's hyper-parameters searched with Ray Tune (docs/tune.md)."""
+
+    task: TaskConfig = MISSING  # the action whose progress model is tuned
+    #: the settings every trial starts from (tasks/model/, model=FILE.yaml, model.*=...); the searched keys vary
+    model: ModelConfig = field(default_factory=ModelConfig)
+    #: null = the embedded synthetic default set (what lfo.train uses); rendered; or ECAT sessions
+    data: Optional[str] = None
+    features: str = "qual"  # qual | quant | both | qual_rel | qual_inv
+    trials: int = 16  # configurations tried (the first is the base config when baseline=true)
+    seeds: List[int] = field(default_factory=lambda: [0, 1, 2])  # the protocol's split seeds: one Tune iteration each
+    #: the searched settings (lfo.pipeline.tune.SPACE; its ranges are there): a subset narrows the search
+    space: List[str] = field(default_factory=lambda: ["network.hidden", "network.layers", "training.lr",
+                                                      "training.weight_decay", "augmentation.rigid",
+                                                      "augmentation.stopped"])
+    baseline: bool = True  # the first trial is the base config itself, the figure the search has to beat
+    styles: Optional[List[str]] = None  # synthetic-style performers in the objective (null = all; [] = none)
+    takes: int = 4  # synthetic-style takes per action and style
+    max_concurrent: int = 0  # trials at once (0 = one per ray.num_cpus of the cluster's CPUs)
+    seed: int = 0  # seeds the search (Optuna's TPE sampler); each trial's training is seeded by its split seed
+    trial_seconds: Optional[float] = None  # a trial past this many seconds stops after its current split seed
+    time_budget: Optional[float] = None  # seconds for the whole search (null = until every trial has run)
+    threads: int = 1  # torch CPU threads per trial
+    out: Optional[str] = None  # default artifacts/<task>/tune/: best.yaml, trials.json, results.csv, trials.png
+    ray: RayConfig = field(default_factory=RayConfig)  # the cluster (ray.address) and each trial's CPUs / GPUs
+
+
+COMMANDS["tune"] = TuneConfig

@@ -28,8 +28,9 @@ def register(config_name: str | None = None, overrides: Sequence[str] | None = N
     """Store the schemas in Hydra's ConfigStore (idempotent; called before any config is composed).
 
     With ``config_name``, only what that command's config needs: the train schema (the stages,
-    the models) only for ``lfo.train``; with ``overrides`` too, only the agents it can select
-    (:func:`chosen_agents`; a policy-gradient agent's schema imports torch). ``None`` stores everything.
+    the models) only for ``lfo.train``, the model group for ``lfo.train`` and ``lfo.tune``; with
+    ``overrides`` too, only the agents it can select (:func:`chosen_agents`; a policy-gradient
+    agent's schema imports torch). ``None`` stores everything.
     """
     from hydra.core.config_store import ConfigStore
 
@@ -43,12 +44,13 @@ def register(config_name: str | None = None, overrides: Sequence[str] | None = N
         from lfo.pipeline.train_schema import TrainConfig  # the stages' configs: torch, scipy, the models
 
         cs.store(name="train_schema", node=TrainConfig)
-        from lfo.models.config import ModelConfig
-
-        cs.store(group="model", name="lstm_schema", node=ModelConfig)
         from lfo.pipeline.stages.events import EventsConfig
 
         cs.store(group="events", name="cv_schema", node=EventsConfig)
+    if config_name in (None, "train", "tune"):  # the model group (tasks/model/); lfo.models.config is light
+        from lfo.models.config import ModelConfig
+
+        cs.store(group="model", name="lstm_schema", node=ModelConfig)
     cs.store(group="task", name="task_schema", node=TaskConfig)
     if config_name is None or config_name in AGENT_COMMANDS:
         from lfo import agents
