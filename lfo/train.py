@@ -60,6 +60,14 @@ def main(argv: list[str] | None = None) -> int:
             check(compose_config("train", plain))
         except InputError as exc:
             fail(str(exc))
+    if sweep and "hydra/launcher=ray" in argv:  # a cluster that does not answer is refused before any work
+        from lfo.pipeline.cluster.session import connect
+
+        address = next((a.split("=", 1)[1] for a in argv if a.startswith("ray.address=")), None)
+        try:
+            connect(address if address not in (None, "null") else None)
+        except InputError as exc:
+            fail(str(exc))
     register()
     sys.argv = [sys.argv[0], *argv]
     try:

@@ -31,8 +31,12 @@ import time
 from pathlib import Path
 
 ACTIONS = ["closer", "away", "past", "around", "next_to"]
-BUDGET = ["stage=models", "model.training.max_epochs=3", "model.training.batches_per_epoch=4",
-          "model.augmentation.rigid=1", "generalisation.styles=[]"]
+#: one sweep job: a small progress model and classifier (about 20 s of training here)
+BUDGET = ["stage=models", "model.training.max_epochs=8", "model.training.batches_per_epoch=8",
+          "model.augmentation.rigid=1", "generalisation.styles=[]", "generalisation.cross_session=false"]
+#: the one-job run whose Ray overhead is measured: as small as a job gets
+ONE = ["stage=models", "model.training.max_epochs=3", "model.training.batches_per_epoch=4",
+       "model.augmentation.rigid=1", "generalisation.styles=[]", "generalisation.cross_session=false"]
 
 
 def timed(args: list[str], cwd: Path) -> float:
@@ -55,6 +59,7 @@ def median_of(reps: int, args: list[str], cwd: Path, clean: Path | None = None) 
 def main(argv: list[str]) -> dict:
     p = argparse.ArgumentParser(prog="bench.py cluster")
     p.add_argument("--reps", type=int, default=3)
+    p.add_argument("--sweep-reps", type=int, default=2, help="repetitions of the (longer) sweeps")
     p.add_argument("--jobs", type=int, default=4, help="sweep jobs (one action each, up to 5)")
     p.add_argument("--clips", type=int, default=16)
     a = p.parse_args(argv)
@@ -64,7 +69,7 @@ def main(argv: list[str]) -> dict:
     jobs = ",".join(ACTIONS[: a.jobs])
     sweep = ["lfo.train", "-m", f"task={jobs}", "data=data", *BUDGET]
     multirun = root / "artifacts" / "multirun"
-    out: dict = {"machine": {"cpus": cpus}, "reps": a.reps}
+    out: dict = {"machine": {"cpus": cpus}, "reps": a.reps, "sweep_reps": a.sweep_reps}
 
     ray = str(Path(sys.executable).with_name("ray"))
     port = 6400 + os.getpid() % 1000
@@ -72,10 +77,10 @@ def main(argv: list[str]) -> dict:
                     "--disable-usage-stats"], check=True, capture_output=True)
     address = f"ray.address=127.0.0.1:{port}"
     try:
-        serial = median_of(a.reps, sweep, root, multirun)
-        ray1 = median_of(a.reps, [*sweep, "hydra/launcher=ray", address, f"ray.num_cpus={cpus}"], root, multirun)
-        ray2 = median_of(a.reps, [*sweep, "hydra/launcher=ray", address, "ray.num_cpus=1"], root, multirun)
-        one = ["lfo.train", "-m", "task=closer", "data=data", *BUDGET]
+        serial = median_of(a.sweep_reps, sweep, root, multirun)
+        ray1 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, f"ray.num_cpus={cpus}"], root, multirun)
+        ray2 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, "ray.num_cpus=1"], root, multirun)
+        one = ["lfo.train", "-m", "task=closer", "data=data", *ONE]
         one_serial = median_of(a.reps, one, root, multirun)
         one_running = median_of(a.reps, [*one, "hydra/launcher=ray", address], root, multirun)
         render = ["lfo.render", "task=closer", f"n={a.clips}", "reward=rules", "agent=greedy_continuous",

@@ -2,7 +2,8 @@
 """Cross-validation of the grade update on an ``lfo.ratings/1`` file: before and after feedback.
 
 ``python scripts/grades_cv.py --artifacts DIR [--ratings ../shared/data/human_grades/ratings.json]
-[--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]``
+[--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]
+[--guard 0.02] [--recordings ../shared/data/ecat_learning] [--styles 4]``
 
 For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
 (shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, version
@@ -11,7 +12,9 @@ For each action, its rated demonstrations are split by demonstration into ``--fo
 training captures ``--data``), and the held-out fold's final progress is read before and after.
 The held-out predictions of all folds make one table per seed (per action and pooled: Spearman
 with a bootstrap 95 % interval, Kendall's tau, the success-failure gap, the raters' own
-Spearman); the seeds' tables are averaged. Writes ``<out>/grades_cv.{json,md}``.
+Spearman); the seeds' tables are averaged. What the update costs the captures is measured on
+the held-out takes and on the generalisation table's larger sets (the 15-class recordings and
+the scripted styles), where one take is a smaller step. Writes ``<out>/grades_cv.{json,md}``.
 """
 
 from __future__ import annotations
@@ -29,10 +32,25 @@ sys.path.insert(0, str(REPO))  # noqa: E402  (run from anywhere, without install
 ACTIONS = ("closer", "away", "next_to", "past", "around")
 
 
-def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict) -> tuple[list, list, list, list]:
+def set_figures(model, sets: dict) -> dict:
+    """The model's generalisation-table figures (its action's "final >= 0.8" and AUC vs the other
+    actions) on each named set of takes that holds takes of its action."""
+    from lfo.evaluate import generalisation as gen
+
+    out = {}
+    for name, demos in sets.items():
+        f = gen.figures({model.action: model}, None, demos)["actions"].get(model.action)
+        if f:
+            out[name] = {"final_ge_0.8": f["final_ge_0.8"], "auc_other": f["auc_other"]}
+    return out
+
+
+def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict,
+             sets: dict | None = None) -> tuple[list, list, list, list, list]:
     """Rows (before, after) of every rating, each predicted by the fold that held it out, the
-    change of the held-out takes' figures per fold (what the update made the model forget), and
-    the share of each fold's update the forgetting guard let through."""
+    change of the held-out takes' figures per fold (what the update made the model forget), the
+    share of each fold's update the forgetting guard let through, and the change of the
+    generalisation table's figures on ``sets`` per fold."""
     from lfo.evaluate.grades import rating_rows as rows
     from lfo.models.progress import ProgressModel
     from lfo.pipeline.grades_feedback import graded, guarded_update, held_out_figures
@@ -40,6 +58,8 @@ def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings:
     order = np.random.default_rng(seed).permutation(len(ratings))
     before, after, drift, shares = [None] * len(ratings), [None] * len(ratings), [], []
     base = held_out_figures(ProgressModel.load(model_dir), takes)
+    base_sets = set_figures(ProgressModel.load(model_dir), sets or {})
+    set_drift = []
     for k, test in enumerate(np.array_split(order, folds)):
         train = [ratings[i] for i in order if i not in set(test.tolist())]
         held = [ratings[i] for i in test]
@@ -53,7 +73,10 @@ def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings:
         now = held_out_figures(model, takes)
         if base and now:
             drift.append({key: now[key] - base[key] for key in base if key in now})
-    return before, after, drift, shares
+        now_sets = set_figures(model, sets or {})
+        set_drift.append({n: {k: now_sets[n][k] - f[k] for k in f if f[k] is not None and now_sets[n][k] is not None}
+                          for n, f in base_sets.items()})
+    return before, after, drift, shares, set_drift
 
 
 def mean_tables(tables: list[dict]) -> dict:
@@ -81,6 +104,9 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--rank-weight", type=float, default=None)
     ap.add_argument("--point-weight", type=float, default=None)
     ap.add_argument("--full-at", type=float, default=None, help="mean grade whose final-progress target is 1")
+    ap.add_argument("--recordings", default=str(REPO.parent / "shared/data/ecat_learning"),
+                    help="the 15-class recordings (cross-recording set of the generalisation table; '' = none)")
+    ap.add_argument("--styles", type=int, default=4, help="synthetic-style takes per action and style (0 = none)")
     ap.add_argument("--guard", type=float, default=None,
                     help="the forgetting guard's largest drop on the replayed captures (default 0.02; -1 = no guard)")
     ap.add_argument("--out", default="grades_cv")
@@ -103,17 +129,31 @@ def main(argv: list[str]) -> dict:
                 "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard)}
     ratings = load_ratings(args.ratings)
     captures = load_demonstrations(args.data, 0)[1].demos
+    sets = {}
+    if args.recordings and Path(args.recordings).exists():
+        from lfo.capture.demos import load_captures
+
+        sets["cross-recording"] = load_captures(args.recordings).demos
+    if args.styles > 0:
+        from lfo.capture.demos import load_captures
+        from lfo.synth.default_data import style_dataset
+        from lfo.synth.performer import STYLES
+
+        sets["synthetic-style"] = [d for st in sorted(STYLES) for d in load_captures(style_dataset(st, args.styles, 0)).demos]
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()
     befores, afters, drifts, shares = [], [], {a: [] for a in actions}, {a: [] for a in actions}
+    set_drifts: dict = {a: [] for a in actions}
     for seed in seeds:
         rb, ra = [], []
         for action in actions:
             model_dir = version_dir(Path(args.artifacts) / action / "progress", args.version)
             replay, takes = gf.split_replay(Path(args.artifacts) / action, captures)
-            b, a, drift, share = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed, settings)
+            b, a, drift, share, set_drift = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed,
+                                                     settings, sets)
             shares[action] += share
+            set_drifts[action] += set_drift
             rb += b
             ra += a
             drifts[action] += drift
@@ -126,6 +166,9 @@ def main(argv: list[str]) -> dict:
               "held_out_change": {a: {k: float(np.mean([d[k] for d in ds if k in d])) for k in ds[0]}
                                   for a, ds in drifts.items() if ds},
               "guard_share": {a: float(np.mean(v)) for a, v in shares.items() if v},
+              "generalisation_change": {a: {n: {k: float(np.mean([d[n][k] for d in ds if k in d.get(n, {})]))
+                                                for k in ds[0][n]} for n in ds[0]}
+                                        for a, ds in set_drifts.items() if ds and ds[0]},
               "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     write_json(out / "grades_cv.json", result)
@@ -136,6 +179,14 @@ def main(argv: list[str]) -> dict:
                "replayed):\n\n| | " + " | ".join(gf.HELD_OUT_KEYS) + " |\n" + "|---" * (len(gf.HELD_OUT_KEYS) + 1) + "|\n")
         for a, ch in result["held_out_change"].items():
             md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" if k in ch else "—" for k in gf.HELD_OUT_KEYS) + " |\n"
+        if result["generalisation_change"]:
+            md += ("\nChange of the generalisation table's figures after the update (mean over folds):\n\n"
+                   "| | set | takes of the action | final >= 0.8 | AUC vs other |\n|---|---|---|---|---|\n")
+            for a, by_set in result["generalisation_change"].items():
+                for n, ch in by_set.items():
+                    own = sum(d.action == a for d in sets[n])
+                    md += (f"| {a} | {n} | {own} | {ch.get('final_ge_0.8', float('nan')):+.3f} | "
+                           f"{ch.get('auc_other', float('nan')):+.3f} |\n")
         md += ("\nShare of the update the forgetting guard let through (mean over folds): "
                + ", ".join(f"{a} {v:.2f}" for a, v in result["guard_share"].items()) + "\n")
     write_text(out / "grades_cv.md", md)
