@@ -44,8 +44,8 @@ def select_gl(environ: dict | None = None) -> str:
     else:
         chosen = "egl" if gpu_present() else "osmesa"
     env["MUJOCO_GL"] = chosen
-    if chosen in ("egl", "osmesa"):
-        env.setdefault("PYOPENGL_PLATFORM", chosen)
+    if chosen in ("egl", "osmesa"):  # PyOpenGL must load the same platform (an inherited other one fails)
+        env["PYOPENGL_PLATFORM"] = chosen
     return chosen
 
 

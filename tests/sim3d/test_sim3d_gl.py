@@ -22,6 +22,13 @@ def test_user_choice_kept():
     assert env["MUJOCO_GL"] == "egl" and env["PYOPENGL_PLATFORM"] == "egl"
 
 
+def test_an_inherited_other_pyopengl_platform_follows_the_choice():
+    # a test or Ray driver that chose osmesa passes PYOPENGL_PLATFORM=osmesa on to a process that
+    # asks for EGL: PyOpenGL would refuse EGL ("should be either unset or 'egl'")
+    env = {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "osmesa"}
+    assert select_gl(env) == "egl" and env["PYOPENGL_PLATFORM"] == "egl"
+
+
 def _listed(folder: str) -> list[str]:
     return os.listdir(folder) if os.path.isdir(folder) else []
 

@@ -31,8 +31,8 @@ def run_tasks(fn: Callable, calls: Sequence[tuple], options: dict, desc: str,
     pending = list(refs)
     bar = tqdm(total=len(refs), desc=desc, unit="task", disable=not progress or len(refs) < 2)
     try:
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
+        while pending:  # short waits: Ctrl-C is seen between them, not only once a task ends
+            done, pending = ray.wait(pending, num_returns=1, timeout=0.5)
             for ref in done:
                 i = index[ref]
                 results[i] = ray.get(ref)
@@ -42,7 +42,8 @@ def run_tasks(fn: Callable, calls: Sequence[tuple], options: dict, desc: str,
     except BaseException:  # Ctrl-C or a failed task: nothing of this batch goes on running
         for ref in pending:
             ray.cancel(ref, force=True)
-        ray.wait(pending, num_returns=len(pending), timeout=30)  # their workers are gone when this returns
+        if pending:  # their workers are gone when this returns
+            ray.wait(pending, num_returns=len(pending), timeout=30)
         raise
     finally:
         bar.close()

@@ -208,7 +208,7 @@ def run_events_stage(data_path, cfg: EventsConfig | Mapping | None, out_dir, see
     if cfg.progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(jobs) * len(cfg.decoders), desc=f"events CV ({workers} workers)", leave=False)
+        bar = tqdm(total=len(jobs) * len(cfg.decoders), desc="events CV on Ray" if ray_config is not None and ray_config.address else f"events CV ({workers} workers)", leave=False)
     _JOB_WINDOWS.clear()
     _JOB_WINDOWS.update(windows)
     try:
