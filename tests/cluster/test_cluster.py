@@ -94,21 +94,25 @@ def _start_sweep(root: Path, ray_cluster: str) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True)
 
 
-def _wait_for_workers(proc: subprocess.Popen, timeout: float = 120) -> list[int]:
+def _wait_for_workers(proc: subprocess.Popen, root: Path, timeout: float = 120) -> list[int]:
+    """The workers running this sweep's jobs, once one of its jobs is writing its staging folder
+    (a worker of an earlier test may still carry the title for a moment)."""
+    multirun = root / "artifacts" / "multirun"
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout and proc.poll() is None:
         running = _sweep_workers()
-        if running:
+        if running and multirun.is_dir() and any(p.name.endswith(".partial") for p in multirun.iterdir()):
             return running
         time.sleep(0.05)
-    raise AssertionError("no sweep job started on the cluster")
+    raise AssertionError(f"no sweep job started on the cluster (status {proc.poll()})")
 
 
 def test_a_killed_worker_is_retried_and_the_sweep_ends_as_the_serial_one(ray_cluster, serial_sweep, sweep_data,
                                                                           tmp_path):
     root = workdir(tmp_path, "killed", sweep_data)
     proc = _start_sweep(root, ray_cluster)
-    os.kill(_wait_for_workers(proc)[0], signal.SIGKILL)
+    for pid in _wait_for_workers(proc, root):  # every job running now dies mid-way
+        os.kill(pid, signal.SIGKILL)
     out, err = proc.communicate(timeout=600)
     assert proc.returncode == 0, err[-3000:]
     for job in JOBS:
@@ -119,8 +123,7 @@ def test_a_killed_worker_is_retried_and_the_sweep_ends_as_the_serial_one(ray_clu
 def test_ctrl_c_cancels_the_jobs_and_leaves_no_half_written_folder(ray_cluster, sweep_data, tmp_path):
     root = workdir(tmp_path, "interrupted", sweep_data)
     proc = _start_sweep(root, ray_cluster)
-    _wait_for_workers(proc)
-    time.sleep(1.0)  # the jobs are writing their staging folders
+    _wait_for_workers(proc, root)  # a job is writing its staging folder
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err[-3000:]
