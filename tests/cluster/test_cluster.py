@@ -88,10 +88,16 @@ def _sweep_workers() -> list[int]:
     return found
 
 
+def _as_in_a_terminal() -> None:
+    """Ctrl-C's default action, as a terminal gives it (a shell's background job, as CI may run
+    the tests in, starts with SIGINT ignored, and Python then never raises KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_sweep(root: Path, ray_cluster: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "lfo.train", *SWEEP, "hydra/launcher=ray",
                              f"ray.address={ray_cluster}"], cwd=root, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_as_in_a_terminal)
 
 
 def _wait_for_workers(proc: subprocess.Popen, root: Path, timeout: float = 120) -> list[int]:
