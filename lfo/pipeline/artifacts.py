@@ -64,6 +64,12 @@ def model_folder(kind: str, action: str | None, artifacts, model, version: str |
     return found
 
 
+def staging_dir(out: Path) -> Path:
+    """Where :func:`staged` builds ``out`` (a folder beside it, hidden)."""
+    out = Path(out)
+    return out.parent / f".{out.name}.partial"
+
+
 @contextlib.contextmanager
 def staged(out: Path):
     """Build ``out`` in a staging folder beside it and rename it into place only when the block ends well.
@@ -75,7 +81,7 @@ def staged(out: Path):
     file and renamed, so a link is never written through).
     """
     out = Path(out)
-    work = out.parent / f".{out.name}.partial"
+    work = staging_dir(out)
     shutil.rmtree(work, ignore_errors=True)
     if out.is_dir():
         shutil.copytree(out, work, copy_function=os.link)

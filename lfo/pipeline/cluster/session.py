@@ -56,8 +56,7 @@ def connect(address: str | None = None) -> dict:
         try:
             ray.init(**kwargs)
         except (ConnectionError, RuntimeError, ValueError) as exc:
-            raise InputError(f"ray.address={address}: no Ray cluster answers there ({str(exc).splitlines()[0]}); "
-                             f"start one with `ray start --head` or leave ray.address unset") from None
+            raise _no_cluster(address, str(exc).splitlines()[0]) from None
     res = ray.cluster_resources()
     return {"address": ray.get_runtime_context().gcs_address, "cpus": int(res.get("CPU", 0)),
             "gpus": int(res.get("GPU", 0)), "nodes": sum(1 for n in ray.nodes() if n.get("Alive"))}
@@ -75,8 +74,12 @@ def _reachable(address: str, timeout: float = 5.0) -> None:
     try:
         socket.create_connection((host, int(port)), timeout=timeout).close()
     except OSError as exc:
-        raise InputError(f"ray.address={address}: no Ray cluster answers there ({exc.strerror or exc}); start one with "
-                         "`ray start --head` or leave ray.address unset") from None
+        raise _no_cluster(address, exc.strerror or str(exc)) from None
+
+
+def _no_cluster(address: str, why: str) -> InputError:
+    return InputError(f"ray.address={address}: no Ray cluster answers there ({why}); start one with "
+                      "`ray start --head` or leave ray.address unset")
 
 
 def here() -> dict:

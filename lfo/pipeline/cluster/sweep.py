@@ -108,11 +108,11 @@ def _drop_staging(sweep_config) -> None:
     """Remove a cancelled job's staging folder (:func:`lfo.pipeline.artifacts.staged`); its folder stays as it was."""
     import shutil
 
-    from lfo.pipeline.artifacts import artifacts_dir
+    from lfo.pipeline.artifacts import artifacts_dir, staging_dir
     from lfo.pipeline.train import check
 
     try:
         out = artifacts_dir(sweep_config.get("artifacts"), check(sweep_config), seed=sweep_config.seed, multirun=True)
     except InputError:
         return
-    shutil.rmtree(out.parent / f".{out.name}.partial", ignore_errors=True)
+    shutil.rmtree(staging_dir(out), ignore_errors=True)
