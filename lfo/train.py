@@ -61,11 +61,10 @@ def main(argv: list[str] | None = None) -> int:
         except InputError as exc:
             fail(str(exc))
     if sweep and "hydra/launcher=ray" in argv:  # a cluster that does not answer is refused before any work
-        from lfo.pipeline.cluster.session import connect
+        from lfo.pipeline.cluster.sweep import start_ray
 
-        address = next((a.split("=", 1)[1] for a in argv if a.startswith("ray.address=")), None)
         try:
-            connect(address if address not in (None, "null") else None)
+            start_ray(plain)
         except InputError as exc:
             fail(str(exc))
     register()

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from typing import Sequence
 
+#: The modules :func:`register` imports for ``lfo.train`` (torch among them: seconds of a run).
+TRAIN_MODULES = ("lfo.pipeline.train_schema", "lfo.pipeline.stages.events", "lfo.agents", "lfo.pipeline.train")
+
 
 def chosen_agents(config_name: str, overrides: Sequence[str]) -> list[str]:
     """The agents a compose of ``config_name`` with ``overrides`` can select: those named by

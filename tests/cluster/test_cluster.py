@@ -76,6 +76,17 @@ def test_sweep_runs_a_job_on_each_node_and_equals_the_serial_sweep(ray_cluster, 
     assert not list((root / "artifacts" / "multirun").glob(".*"))  # no staging folder left
 
 
+def test_a_sweep_without_an_address_runs_on_a_local_ray_of_its_own(ray_cluster, serial_sweep, sweep_data, tmp_path):
+    """No ``ray.address``: a local Ray is started for the run (even with a cluster on this
+    machine), its imports going on while Ray starts; the job equals the serial one."""
+    root = workdir(tmp_path, "local", sweep_data)
+    r = lfo(["lfo.train", "-m", "task=closer", *SWEEP[2:], "hydra/launcher=ray"], root)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert job_figures(root, "closer-seed0") == job_figures(serial_sweep, "closer-seed0")
+    summary = json.loads((root / "artifacts" / "multirun" / "closer-seed0" / "summary.json").read_text())
+    assert summary["ray"]["address"] and not summary["ray"]["address"].endswith(":" + ray_cluster.split(":")[1])
+
+
 def _sweep_workers() -> list[int]:
     """Pids of the Ray workers now running a sweep job (Ray titles a busy worker ``ray::<task>``)."""
     found = []

@@ -11,9 +11,11 @@ from __future__ import annotations
 import logging
 import os
 from dataclasses import dataclass
-from typing import Optional
+from typing import Callable, Optional, Sequence, TypeVar
 
 from lfo.utils.errors import InputError
+
+T = TypeVar("T")
 
 
 @dataclass
@@ -60,6 +62,37 @@ def connect(address: str | None = None) -> dict:
     res = ray.cluster_resources()
     return {"address": ray.get_runtime_context().gcs_address, "cpus": int(res.get("CPU", 0)),
             "gpus": int(res.get("GPU", 0)), "nodes": sum(1 for n in ray.nodes() if n.get("Alive"))}
+
+
+def import_while(wait: Callable[[], T], modules: Sequence[str]) -> T:
+    """``wait()``, with ``modules`` imported in a thread meanwhile.
+
+    Ray's start is mostly waiting on its own processes, and the command's own imports (torch,
+    the stages) are seconds of the same run. A module that fails to import in the thread is left
+    to the caller's own import of it, which then fails where it would have.
+    """
+    import importlib
+    import threading
+
+    def load():
+        for name in modules:
+            try:
+                importlib.import_module(name)
+            except BaseException:  # noqa: BLE001 - re-raised by the caller's own import
+                return
+
+    thread = threading.Thread(target=load, name="lfo-imports", daemon=True)
+    thread.start()
+    try:
+        return wait()
+    finally:
+        thread.join()
+
+
+def check_address(address: str | None) -> None:
+    """Refuse at once an ``address`` where nothing listens (None, a local Ray, passes)."""
+    if address:
+        _reachable(address)
 
 
 def _reachable(address: str, timeout: float = 5.0) -> None:

@@ -39,6 +39,19 @@ class _Tee(io.TextIOBase):
         self.stream.flush()
 
 
+def start_ray(overrides: Sequence[str]) -> dict:
+    """Join the sweep's cluster (``ray.address=`` of ``overrides``) or start a local Ray, before
+    any config is composed: an address where nothing listens is refused at once. While Ray
+    starts, ``lfo.train``'s own imports (torch, the stages) go on in a thread."""
+    from lfo.pipeline.cluster.session import check_address, import_while
+    from lfo.pipeline.schemas import TRAIN_MODULES
+
+    address = next((o.split("=", 1)[1] for o in overrides if o.startswith("ray.address=")), None)
+    address = None if address in (None, "null") else address
+    check_address(address)
+    return import_while(lambda: connect(address), TRAIN_MODULES)
+
+
 def sweep_job(hydra_context, sweep_config, task_function, singleton_state, cwd: str):
     """One sweep job in a Ray worker: ``("done", JobReturn)`` or ``("exit", code, error line)``."""
     from hydra.core.hydra_config import HydraConfig
