@@ -3,7 +3,7 @@
 
 ``python scripts/grades_cv.py --artifacts DIR [--ratings ../shared/data/human_grades/ratings.json]
 [--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]
-[--guard 0.02] [--recordings ../shared/data/ecat_learning] [--styles 4]``
+[--guard 0.02] [--guard-styles 4] [--recordings ../shared/data/ecat_learning] [--styles 4]``
 
 For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
 (shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, version
@@ -108,7 +108,10 @@ def main(argv: list[str]) -> dict:
                     help="the 15-class recordings (cross-recording set of the generalisation table; '' = none)")
     ap.add_argument("--styles", type=int, default=4, help="synthetic-style takes per action and style (0 = none)")
     ap.add_argument("--guard", type=float, default=None,
-                    help="the forgetting guard's largest drop on the replayed captures (default 0.02; -1 = no guard)")
+                    help="the forgetting guard's largest drop (default 0.02; -1 = no guard)")
+    ap.add_argument("--guard-styles", type=int, default=None,
+                    help="scripted-style takes per action and style the guard watches, under its own seed "
+                         "(default 4; 0 = the replayed captures only)")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -140,6 +143,8 @@ def main(argv: list[str]) -> dict:
         from lfo.synth.performer import STYLES
 
         sets["synthetic-style"] = [d for st in sorted(STYLES) for d in load_captures(style_dataset(st, args.styles, 0)).demos]
+    n_guard = gf.GUARD_STYLE_TAKES if args.guard_styles is None else args.guard_styles
+    settings["styles"] = gf.guard_styles(n_guard) if n_guard > 0 and settings["guard"] is not None else []
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()
@@ -161,7 +166,7 @@ def main(argv: list[str]) -> dict:
         befores.append(table(rb, seed))
         afters.append(table(ra, seed))
     result = {"format": "lfo.grades-cv/1", "ratings": str(Path(args.ratings).resolve()), "folds": args.folds,
-              "seeds": seeds, "settings": settings, "before": mean_tables(befores), "after": mean_tables(afters),
+              "seeds": seeds, "settings": {**settings, "styles": len(settings["styles"])}, "before": mean_tables(befores), "after": mean_tables(afters),
               "per_seed": {"before": befores, "after": afters},
               "held_out_change": {a: {k: float(np.mean([d[k] for d in ds if k in d])) for k in ds[0]}
                                   for a, ds in drifts.items() if ds},
@@ -172,7 +177,8 @@ def main(argv: list[str]) -> dict:
               "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     write_json(out / "grades_cv.json", result)
-    md = (f"Grades cross-validated by demonstration ({args.folds} folds x seeds {args.seeds}; settings {settings})\n\n"
+    md = (f"Grades cross-validated by demonstration ({args.folds} folds x seeds {args.seeds}; settings "
+          f"{result['settings']})\n\n"
           + markdown(result["before"], "before feedback") + "\n" + markdown(result["after"], "after feedback"))
     if result["held_out_change"]:
         md += ("\nChange of the held-out takes' figures after the update (mean over folds; the takes are never "

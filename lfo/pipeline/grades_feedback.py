@@ -75,32 +75,50 @@ def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
     return [d for d in demos if demo_id(d) not in held], [d for d in demos if demo_id(d) in held]
 
 
-#: The forgetting guard: the most a guarded figure of the model's action on the replayed captures
-#: may drop in an update, and those figures (docs/models.md "Human grades").
+#: The forgetting guard: the most a guarded figure may drop in an update, and those figures of the
+#: model's action on the replayed captures (docs/models.md "Human grades").
 GUARD = 0.02
 GUARDED = ("final_ge_0.8_fraction", "auc_other", "auc_reversed")
+#: The guard's second set: the scripted performers of :data:`lfo.synth.performer.STYLES`, this many
+#: takes per action and style under their own seed. The generalisation table's styles are seeded
+#: like the run (0, 1, ...) and lfo.tune's by the split seed, so this set is never the one reported.
+GUARD_STYLE_TAKES, GUARD_STYLE_SEED = 4, 7919
 #: The shares of the update tried, largest first, until the guard holds (0 = the model as it was).
 MIXES = (1.0, 0.75, 0.5, 0.35, 0.2, 0.1, 0.0)
 
 
-def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, **settings) -> dict:
+def guard_styles(takes: int = GUARD_STYLE_TAKES, seed: int = GUARD_STYLE_SEED) -> list:
+    """The guard's scripted-style takes (generated once, then cached like the default set)."""
+    from lfo.capture.demos import load_captures
+    from lfo.synth.default_data import style_dataset
+    from lfo.synth.performer import STYLES
+
+    return [d for style in sorted(STYLES) for d in load_captures(style_dataset(style, takes, seed)).demos]
+
+
+def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, styles: list | None = None,
+                   **settings) -> dict:
     """:func:`lfo.models.update.fine_tune_with_grades`, then the forgetting guard; the history,
     with the guard's ``{"share", "before", "after"}``.
 
     The grades pull final progress of the rated demonstrations towards their mean grade, and
-    captured takes that look alike follow them down. So the update is taken only as far as
-    the captures allow: the weights become ``(1 - a) old + a new`` for the largest share ``a``
-    of :data:`MIXES` at which no :data:`GUARDED` figure of the model's action on the replayed
-    captures (its training takes, never the held-out ones) falls by more than ``guard``
-    (mixing fine-tuned weights with their start keeps what the start knew: WiSE-FT, Wortsman
-    et al. 2022). ``guard=None`` takes the whole update.
+    takes that look alike follow them down. So the update is taken only as far as the takes it
+    must not forget allow: the weights become ``(1 - a) old + a new`` for the largest share ``a``
+    of :data:`MIXES` at which no guarded figure falls by more than ``guard`` (mixing fine-tuned
+    weights with their start keeps what the start knew: WiSE-FT, Wortsman et al. 2022). Guarded
+    are :data:`GUARDED` on the replayed captures (the training takes, never the held-out ones)
+    and, because one performer's takes do not show what other people's would lose, "final >= 0.8"
+    and AUC vs the other actions on ``styles`` (None: :func:`guard_styles`; ``[]``: none).
+    ``guard=None`` takes the whole update.
     """
     import copy
 
     from lfo.models.update import fine_tune_with_grades
 
     old = copy.deepcopy(model.net.state_dict())
-    base = _guarded(model, replay) if guard is not None else None
+    if guard is not None and styles is None:
+        styles = guard_styles()
+    base = guard_figures(model, replay, styles) if guard is not None else None
     hist = fine_tune_with_grades(model, graded, replay, **settings)
     if base is None:
         return hist
@@ -108,12 +126,24 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     for share in MIXES:
         model.net.load_state_dict({k: (1 - share) * old[k] + share * new[k] if old[k].is_floating_point() else new[k]
                                    for k in old})
-        now = _guarded(model, replay)
+        now = guard_figures(model, replay, styles)
         if all(now[k] >= base[k] - guard for k in base):
             break
     model.net.eval()
-    hist["guard"] = {"share": share, "max_drop": guard, "before": base, "after": now}
+    hist["guard"] = {"share": share, "max_drop": guard, "styles": len(styles or []), "before": base, "after": now}
     return hist
+
+
+def guard_figures(model, replay: list, styles: list | None) -> dict:
+    """The guarded figures: :data:`GUARDED` on ``replay``, and ``styles/final_ge_0.8`` and
+    ``styles/auc_other`` (the generalisation table's) on ``styles`` where it holds the action's takes."""
+    from lfo.evaluate import generalisation as gen
+
+    out = _guarded(model, replay)
+    if styles:
+        f = gen.figures({model.action: model}, None, styles)["actions"].get(model.action) or {}
+        out.update({f"styles/{k}": float(f[k]) for k in ("final_ge_0.8", "auc_other") if f.get(k) is not None})
+    return out
 
 
 def _guarded(model, demos: list) -> dict:

@@ -35,19 +35,36 @@ def _contradicting(demos):
 
 
 def test_the_guard_keeps_the_captures_figures_where_the_grades_would_drag_them(model_and_takes):
-    from lfo.pipeline.grades_feedback import GUARDED, _guarded, guarded_update
+    from lfo.pipeline.grades_feedback import GUARDED, _guarded, guard_figures, guard_styles, guarded_update
 
     base_model, demos = model_and_takes
+    styles = guard_styles()
     settings = {"epochs": 12, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0, "seed": 0}
     free = copy.deepcopy(base_model)
     guarded = copy.deepcopy(base_model)
-    before = _guarded(base_model, demos)
+    before = guard_figures(base_model, demos, styles)
     hist_free = guarded_update(free, _contradicting(demos), demos, guard=None, **settings)
     hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, **settings)
     unguarded = _guarded(free, demos)
     assert "guard" not in hist_free
     assert any(unguarded[k] < before[k] - 0.02 for k in GUARDED), (before, unguarded)  # the grades do drag them
     g = hist["guard"]
-    assert g["before"] == pytest.approx(before) and g["share"] < 1.0
-    assert all(g["after"][k] >= before[k] - 0.02 for k in GUARDED), g
-    assert _guarded(guarded, demos) == pytest.approx(g["after"])  # the model is left with the weights measured
+    assert set(before) == {*GUARDED, "styles/final_ge_0.8", "styles/auc_other"}
+    assert g["before"] == pytest.approx(before) and g["share"] < 1.0 and g["styles"] == len(styles)
+    assert all(g["after"][k] >= before[k] - 0.02 for k in before), g  # the scripted styles' figures too
+    assert guard_figures(guarded, demos, styles) == pytest.approx(g["after"])  # the model is left with the weights measured
+
+
+def test_the_guard_styles_are_not_the_generalisation_tables():
+    """The table's synthetic-style set is seeded like the run; the guard's has its own seed, so
+    the figures reported after an update are on takes the guard never looked at."""
+    from lfo.capture.demos import load_captures
+    from lfo.pipeline.grades_feedback import guard_styles
+    from lfo.synth.default_data import style_dataset
+    from lfo.synth.performer import STYLES
+
+    guard = guard_styles()
+    table = [d for s in sorted(STYLES) for d in load_captures(style_dataset(s, 4, 0)).demos]
+    assert len(guard) == len(table) == 4 * 5 * len(STYLES)
+    starts = {tuple(map(tuple, d.start)) for d in table}
+    assert not starts & {tuple(map(tuple, d.start)) for d in guard}
