@@ -1,6 +1,6 @@
 """Ray throughput on this machine: sweep jobs and rendered clips with 1 and 2 workers, Ray's overhead.
 
-``python scripts/bench.py cluster [--reps 3] [--jobs 4] [--clips 8]``. Each figure is the median
+``python scripts/bench.py cluster [--reps 3] [--jobs 4] [--clips 8] [--overhead-only]``. Each figure is the median
 wall time of whole commands, as a user runs them:
 
 - **sweep**: ``lfo.train -m task=<jobs actions> stage=models`` (a small budget) serially (Hydra's
@@ -62,6 +62,7 @@ def main(argv: list[str]) -> dict:
     p.add_argument("--sweep-reps", type=int, default=2, help="repetitions of the (longer) sweeps")
     p.add_argument("--jobs", type=int, default=4, help="sweep jobs (one action each, up to 5)")
     p.add_argument("--clips", type=int, default=16)
+    p.add_argument("--overhead-only", action="store_true", help="only the one-job runs (Ray's overhead)")
     a = p.parse_args(argv)
     cpus = os.cpu_count() or 1
     root = Path(tempfile.mkdtemp(prefix="lfo-bench-cluster-"))
@@ -76,30 +77,35 @@ def main(argv: list[str]) -> dict:
     subprocess.run([ray, "start", "--head", f"--port={port}", f"--num-cpus={cpus}", "--include-dashboard=false",
                     "--disable-usage-stats"], check=True, capture_output=True)
     address = f"ray.address=127.0.0.1:{port}"
+    one = ["lfo.train", "-m", "task=closer", "data=data", *ONE]
     try:
-        serial = median_of(a.sweep_reps, sweep, root, multirun)
-        ray1 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, f"ray.num_cpus={cpus}"], root, multirun)
-        ray2 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, "ray.num_cpus=1"], root, multirun)
-        one = ["lfo.train", "-m", "task=closer", "data=data", *ONE]
         one_serial = median_of(a.reps, one, root, multirun)
         one_running = median_of(a.reps, [*one, "hydra/launcher=ray", address], root, multirun)
-        render = ["lfo.render", "task=closer", f"n={a.clips}", "reward=rules", "agent=greedy_continuous",
-                  "time_budget=null", "width=320", "height=240", "out=clips"]
-        local = median_of(a.reps, render, root)
-        r1 = median_of(a.reps, [*render, "engine=ray", "workers=1", address], root)
-        r2 = median_of(a.reps, [*render, "engine=ray", "workers=2", address], root)
+        if not a.overhead_only:
+            serial = median_of(a.sweep_reps, sweep, root, multirun)
+            ray1 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, f"ray.num_cpus={cpus}"], root,
+                             multirun)
+            ray2 = median_of(a.sweep_reps, [*sweep, "hydra/launcher=ray", address, "ray.num_cpus=1"], root, multirun)
+            render = ["lfo.render", "task=closer", f"n={a.clips}", "reward=rules", "agent=greedy_continuous",
+                      "time_budget=null", "width=320", "height=240", "out=clips"]
+            local = median_of(a.reps, render, root)
+            r1 = median_of(a.reps, [*render, "engine=ray", "workers=1", address], root)
+            r2 = median_of(a.reps, [*render, "engine=ray", "workers=2", address], root)
     finally:
         subprocess.run([ray, "stop"], capture_output=True)
     one_ray = median_of(a.reps, [*one, "hydra/launcher=ray"], root, multirun)  # a local Ray started for the run
-    out["sweep"] = {"jobs": a.jobs, "serial_s": serial, "ray_1_worker_s": ray1, "ray_2_workers_s": ray2,
-                    "jobs_per_min": {"serial": round(60 * a.jobs / serial, 2), "ray_1": round(60 * a.jobs / ray1, 2),
-                                     "ray_2": round(60 * a.jobs / ray2, 2)},
-                    "speedup_2_vs_serial": round(serial / ray2, 2), "speedup_2_vs_1": round(ray1 / ray2, 2)}
     overhead = round(one_ray - one_serial, 2)
     running = round(one_running - one_serial, 2)
     out["overhead"] = {"one_job_serial_s": one_serial, "one_job_fresh_local_ray_s": one_ray,
                        "one_job_running_cluster_s": one_running, "ray_overhead_fresh_s": overhead,
                        "ray_overhead_running_s": running, "target_s": 10, "met": max(overhead, running) <= 10}
+    if a.overhead_only:
+        shutil.rmtree(root, ignore_errors=True)
+        return out
+    out["sweep"] = {"jobs": a.jobs, "serial_s": serial, "ray_1_worker_s": ray1, "ray_2_workers_s": ray2,
+                    "jobs_per_min": {"serial": round(60 * a.jobs / serial, 2), "ray_1": round(60 * a.jobs / ray1, 2),
+                                     "ray_2": round(60 * a.jobs / ray2, 2)},
+                    "speedup_2_vs_serial": round(serial / ray2, 2), "speedup_2_vs_1": round(ray1 / ray2, 2)}
     out["render"] = {"clips": a.clips, "local_s": local, "ray_1_worker_s": r1, "ray_2_workers_s": r2,
                      "clips_per_s": {"local": round(a.clips / local, 3), "ray_1": round(a.clips / r1, 3),
                                      "ray_2": round(a.clips / r2, 3)},

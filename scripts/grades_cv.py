@@ -3,7 +3,7 @@
 
 ``python scripts/grades_cv.py --artifacts DIR [--ratings ../shared/data/human_grades/ratings.json]
 [--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]
-[--guard 0.02] [--guard-styles 4] [--recordings ../shared/data/ecat_learning] [--styles 4]``
+[--guard 0.02] [--guard-styles 0] [--recordings ../shared/data/ecat_learning] [--styles 4]``
 
 For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
 (shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, version
@@ -109,9 +109,9 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--styles", type=int, default=4, help="synthetic-style takes per action and style (0 = none)")
     ap.add_argument("--guard", type=float, default=None,
                     help="the forgetting guard's largest drop (default 0.02; -1 = no guard)")
-    ap.add_argument("--guard-styles", type=int, default=None,
-                    help="scripted-style takes per action and style the guard watches, under its own seed "
-                         "(default 4; 0 = the replayed captures only)")
+    ap.add_argument("--guard-styles", type=int, default=0,
+                    help="scripted-style takes per action and style the guard also watches, under its own "
+                         "seed (default 0: the replayed captures only)")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -143,7 +143,7 @@ def main(argv: list[str]) -> dict:
         from lfo.synth.performer import STYLES
 
         sets["synthetic-style"] = [d for st in sorted(STYLES) for d in load_captures(style_dataset(st, args.styles, 0)).demos]
-    n_guard = gf.GUARD_STYLE_TAKES if args.guard_styles is None else args.guard_styles
+    n_guard = args.guard_styles
     settings["styles"] = gf.guard_styles(n_guard) if n_guard > 0 and settings["guard"] is not None else []
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]

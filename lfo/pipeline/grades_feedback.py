@@ -79,16 +79,19 @@ def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
 #: model's action on the replayed captures (docs/models.md "Human grades").
 GUARD = 0.02
 GUARDED = ("final_ge_0.8_fraction", "auc_other", "auc_reversed")
-#: The guard's second set: the scripted performers of :data:`lfo.synth.performer.STYLES`, this many
-#: takes per action and style under their own seed. The generalisation table's styles are seeded
-#: like the run (0, 1, ...) and lfo.tune's by the split seed, so this set is never the one reported.
-GUARD_STYLE_TAKES, GUARD_STYLE_SEED = 4, 7919
+#: The guard's optional second set (``styles=``; scripts/grades_cv.py ``--guard-styles N``): the
+#: scripted performers of :data:`lfo.synth.performer.STYLES`, under their own seed. The
+#: generalisation table's styles are seeded like the run (0, 1, ...) and lfo.tune's by the split
+#: seed, so this set is never the one reported. Off by default: measured, it cost the pooled
+#: Spearman 0.654 -> 0.56-0.60 and still did not hold the table's 24-take figures (docs/models.md).
+GUARD_STYLE_SEED = 7919
 #: The shares of the update tried, largest first, until the guard holds (0 = the model as it was).
 MIXES = (1.0, 0.75, 0.5, 0.35, 0.2, 0.1, 0.0)
 
 
-def guard_styles(takes: int = GUARD_STYLE_TAKES, seed: int = GUARD_STYLE_SEED) -> list:
-    """The guard's scripted-style takes (generated once, then cached like the default set)."""
+def guard_styles(takes: int, seed: int = GUARD_STYLE_SEED) -> list:
+    """``takes`` scripted-style takes per action and style for the guard (generated once, then
+    cached like the default set)."""
     from lfo.capture.demos import load_captures
     from lfo.synth.default_data import style_dataset
     from lfo.synth.performer import STYLES
@@ -107,17 +110,14 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     of :data:`MIXES` at which no guarded figure falls by more than ``guard`` (mixing fine-tuned
     weights with their start keeps what the start knew: WiSE-FT, Wortsman et al. 2022). Guarded
     are :data:`GUARDED` on the replayed captures (the training takes, never the held-out ones)
-    and, because one performer's takes do not show what other people's would lose, "final >= 0.8"
-    and AUC vs the other actions on ``styles`` (None: :func:`guard_styles`; ``[]``: none).
-    ``guard=None`` takes the whole update.
+    and, given ``styles`` (:func:`guard_styles`), "final >= 0.8" and AUC vs the other actions on
+    them. ``guard=None`` takes the whole update.
     """
     import copy
 
     from lfo.models.update import fine_tune_with_grades
 
     old = copy.deepcopy(model.net.state_dict())
-    if guard is not None and styles is None:
-        styles = guard_styles()
     base = guard_figures(model, replay, styles) if guard is not None else None
     hist = fine_tune_with_grades(model, graded, replay, **settings)
     if base is None:

@@ -38,13 +38,13 @@ def test_the_guard_keeps_the_captures_figures_where_the_grades_would_drag_them(m
     from lfo.pipeline.grades_feedback import GUARDED, _guarded, guard_figures, guard_styles, guarded_update
 
     base_model, demos = model_and_takes
-    styles = guard_styles()
+    styles = guard_styles(4)
     settings = {"epochs": 12, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0, "seed": 0}
     free = copy.deepcopy(base_model)
     guarded = copy.deepcopy(base_model)
     before = guard_figures(base_model, demos, styles)
     hist_free = guarded_update(free, _contradicting(demos), demos, guard=None, **settings)
-    hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, **settings)
+    hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, styles=styles, **settings)
     unguarded = _guarded(free, demos)
     assert "guard" not in hist_free
     assert any(unguarded[k] < before[k] - 0.02 for k in GUARDED), (before, unguarded)  # the grades do drag them
@@ -63,7 +63,7 @@ def test_the_guard_styles_are_not_the_generalisation_tables():
     from lfo.synth.default_data import style_dataset
     from lfo.synth.performer import STYLES
 
-    guard = guard_styles()
+    guard = guard_styles(4)
     table = [d for s in sorted(STYLES) for d in load_captures(style_dataset(s, 4, 0)).demos]
     assert len(guard) == len(table) == 4 * 5 * len(STYLES)
     starts = {tuple(map(tuple, d.start)) for d in table}
