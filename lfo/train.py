@@ -67,6 +67,9 @@ def main(argv: list[str] | None = None) -> int:
             start_ray(plain)
         except InputError as exc:
             fail(str(exc))
+        except KeyboardInterrupt:
+            print("interrupted: no job had started", file=sys.stderr)
+            return 130
     register()
     sys.argv = [sys.argv[0], *argv]
     try:
