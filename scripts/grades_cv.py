@@ -138,13 +138,11 @@ def main(argv: list[str]) -> dict:
 
         sets["cross-recording"] = load_captures(args.recordings).demos
     if args.styles > 0:
-        from lfo.capture.demos import load_captures
-        from lfo.synth.default_data import style_dataset
+        from lfo.synth.default_data import style_demos
         from lfo.synth.performer import STYLES
 
-        sets["synthetic-style"] = [d for st in sorted(STYLES) for d in load_captures(style_dataset(st, args.styles, 0)).demos]
-    n_guard = args.guard_styles
-    settings["styles"] = gf.guard_styles(n_guard) if n_guard > 0 and settings["guard"] is not None else []
+        sets["synthetic-style"] = style_demos(sorted(STYLES), args.styles, 0)
+    settings["styles"] = gf.guard_styles(args.guard_styles) if args.guard_styles > 0 and settings["guard"] is not None else []
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()
@@ -166,7 +164,8 @@ def main(argv: list[str]) -> dict:
         befores.append(table(rb, seed))
         afters.append(table(ra, seed))
     result = {"format": "lfo.grades-cv/1", "ratings": str(Path(args.ratings).resolve()), "folds": args.folds,
-              "seeds": seeds, "settings": {**settings, "styles": len(settings["styles"])}, "before": mean_tables(befores), "after": mean_tables(afters),
+              "seeds": seeds, "settings": {**settings, "styles": len(settings["styles"])},
+              "before": mean_tables(befores), "after": mean_tables(afters),
               "per_seed": {"before": befores, "after": afters},
               "held_out_change": {a: {k: float(np.mean([d[k] for d in ds if k in d])) for k in ds[0]}
                                   for a, ds in drifts.items() if ds},

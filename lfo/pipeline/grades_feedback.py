@@ -92,11 +92,10 @@ MIXES = (1.0, 0.75, 0.5, 0.35, 0.2, 0.1, 0.0)
 def guard_styles(takes: int, seed: int = GUARD_STYLE_SEED) -> list:
     """``takes`` scripted-style takes per action and style for the guard (generated once, then
     cached like the default set)."""
-    from lfo.capture.demos import load_captures
-    from lfo.synth.default_data import style_dataset
+    from lfo.synth.default_data import style_demos
     from lfo.synth.performer import STYLES
 
-    return [d for style in sorted(STYLES) for d in load_captures(style_dataset(style, takes, seed)).demos]
+    return style_demos(sorted(STYLES), takes, seed)
 
 
 def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, styles: list | None = None,

@@ -355,10 +355,9 @@ def best_of(trials: list[dict]) -> dict | None:
 
 def style_takes(styles: list[str], takes: int, seeds: list[int]) -> dict:
     """The synthetic-style takes of each split seed (the protocol's: seeded like the run), generated once here."""
-    from lfo.capture.demos import load_captures
-    from lfo.synth.default_data import style_dataset
+    from lfo.synth.default_data import style_demos
 
-    return {s: [d for style in styles for d in load_captures(style_dataset(style, takes, s)).demos] for s in seeds}
+    return {s: style_demos(styles, takes, s) for s in seeds}
 
 
 def tune_run(cfg) -> dict:

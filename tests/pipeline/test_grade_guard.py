@@ -58,13 +58,12 @@ def test_the_guard_keeps_the_captures_figures_where_the_grades_would_drag_them(m
 def test_the_guard_styles_are_not_the_generalisation_tables():
     """The table's synthetic-style set is seeded like the run; the guard's has its own seed, so
     the figures reported after an update are on takes the guard never looked at."""
-    from lfo.capture.demos import load_captures
     from lfo.pipeline.grades_feedback import guard_styles
-    from lfo.synth.default_data import style_dataset
+    from lfo.synth.default_data import style_demos
     from lfo.synth.performer import STYLES
 
     guard = guard_styles(4)
-    table = [d for s in sorted(STYLES) for d in load_captures(style_dataset(s, 4, 0)).demos]
+    table = style_demos(sorted(STYLES), 4, 0)
     assert len(guard) == len(table) == 4 * 5 * len(STYLES)
     starts = {tuple(map(tuple, d.start)) for d in table}
     assert not starts & {tuple(map(tuple, d.start)) for d in guard}

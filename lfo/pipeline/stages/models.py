@@ -173,10 +173,9 @@ def generalisation_rows(models: dict, clf, train: list[Demonstration], test: lis
     else:
         rows["cross-recording"] = gen.figures(models, clf, load_captures(recordings).demos)
     if gcfg.styles:
-        from lfo.synth.default_data import style_dataset
+        from lfo.synth.default_data import style_demos
 
-        style_demos = [d for s in gcfg.styles for d in load_captures(style_dataset(s, gcfg.takes, seed)).demos]
-        rows["synthetic-style"] = gen.figures(models, clf, style_demos)
+        rows["synthetic-style"] = gen.figures(models, clf, style_demos(gcfg.styles, gcfg.takes, seed))
     else:
         rows["synthetic-style"] = "no styles (generalisation.styles=[])"
     return rows
