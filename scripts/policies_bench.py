@@ -70,7 +70,7 @@ def bench_one(action: str, name: str, model, demos, sim, layouts, seconds: float
            "return_first": round(float(np.mean([c["return"] for c in curve[:5]])), 3) if curve else None,
            "return_last": round(float(np.mean([c["return"] for c in curve[-5:]])), 3) if curve else None}
     if physics:
-        in3d = [agent.perform_in_physics(lay, model, sim.table) for lay in layouts[:physics]]
+        in3d = [agent.perform_in_physics(lay, model, sim.table, i) for i, lay in enumerate(layouts[:physics])]
         row["evaluator_3d"] = round(float(np.mean([evaluate(d, action) for d in in3d])), 3)
         row["evaluator_2d_same"] = round(float(np.mean([evaluate(d, action) for d in performed[:physics]])), 3)
         row["physics_layouts"] = physics

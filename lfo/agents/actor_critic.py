@@ -30,9 +30,9 @@ class ActorCriticAgent(PolicyAgent):
     def __init__(self, discrete: bool = False, hidden: int = 64, lr: float = 1e-3, gamma: float = 1.0,
                  lam: float = 0.9, batch: int = 64, max_moves: int = 10, entropy: float = 0.003,
                  warm_start: bool = True, clone_steps: int = 400, curriculum: float = 0.3,
-                 train_seconds: float = 60.0, seed: int = 0):
+                 train_seconds: float = 60.0, seed: int = 0, mask_off_table: bool = True):
         super().__init__(discrete, hidden, lr, gamma, batch, max_moves, entropy, warm_start, clone_steps,
-                         curriculum, train_seconds, seed)
+                         curriculum, train_seconds, seed, mask_off_table)
         self.lam = float(lam)
 
     def loss(self, ro):

@@ -47,7 +47,8 @@ class Rollout:
     """``T`` moves of ``N`` lock-step episodes (T = the episode length).
 
     ``alive[t, n]``: episode n had not ended before move t (its move counts). ``u``: the sampled
-    moves, unsquashed for the continuous head (``int`` cells for the discrete one).
+    moves, unsquashed for the continuous head (``int`` cells for the discrete one). ``mask``: the
+    cells the discrete head could pick at each move (None when nothing was masked).
     """
 
     obs: torch.Tensor  # (T, N, OBS_DIM)
@@ -55,6 +56,7 @@ class Rollout:
     reward: torch.Tensor  # (T, N)
     alive: torch.Tensor  # (T, N) float 0/1
     final: np.ndarray  # (N,) progress at the end
+    mask: torch.Tensor | None = None  # (T, N, cells) bool
 
 
 class PolicyAgent(Agent):
@@ -74,6 +76,8 @@ class PolicyAgent(Agent):
         curriculum: share of the budget over which layouts widen from the middle to the edges.
         train_seconds: the budget when none is given.
         seed: seed of the networks, the layouts and the sampling.
+        mask_off_table: the discrete head never picks a cell whose slide would leave the table
+            (:func:`lfo.envs.static_frame.on_table_cells`), in training and in acting.
     """
 
     learns = True
@@ -81,8 +85,11 @@ class PolicyAgent(Agent):
 
     def __init__(self, discrete: bool = False, hidden: int = 64, lr: float = 1e-3, gamma: float = 1.0,
                  batch: int = 64, max_moves: int = 10, entropy: float = 0.003, warm_start: bool = True,
-                 clone_steps: int = 400, curriculum: float = 0.3, train_seconds: float = 60.0, seed: int = 0):
+                 clone_steps: int = 400, curriculum: float = 0.3, train_seconds: float = 60.0, seed: int = 0,
+                 mask_off_table: bool = True):
         self.discrete = bool(discrete)
+        self.mask_off_table = bool(mask_off_table)
+        self.masked = self.discrete and self.mask_off_table
         self.hidden, self.lr, self.gamma = int(hidden), float(lr), float(gamma)
         self.batch, self.max_moves = int(batch), int(max_moves)
         self.entropy, self.warm_start, self.clone_steps = float(entropy), bool(warm_start), int(clone_steps)
@@ -106,16 +113,23 @@ class PolicyAgent(Agent):
             SquashedGaussianPolicy(frame.OBS_DIM, 3, self.hidden)
         self.value = mlp(frame.OBS_DIM, 1, self.hidden)
 
-    def act(self, obs: np.ndarray, sample: bool = False, generator=None) -> tuple[np.ndarray, np.ndarray]:
-        """Moves for a batch of observations: (the env's moves, what the rollout keeps: ``u`` or cells)."""
+    def legal_cells(self, env) -> np.ndarray | None:
+        """The cells the discrete head may pick now in ``env`` (vector env or ``StaticFrame``), or
+        None where nothing is masked (the continuous head, or ``mask_off_table=False``)."""
+        return env.action_masks() if self.masked else None
+
+    def act(self, obs: np.ndarray, sample: bool = False, mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Moves for a batch of observations: (the env's moves, what the rollout keeps: ``u`` or cells).
+        ``mask``: (N, cells) bool, the cells the discrete head may pick (:meth:`legal_cells`)."""
         import torch
 
         with torch.no_grad():
             o = torch.as_tensor(np.asarray(obs, np.float32))
+            m = None if mask is None else torch.as_tensor(np.asarray(mask, bool))
             if not sample:
-                a = self.policy.mode(o)
+                a = self.policy.mode(o, m)
                 return a.numpy(), a.numpy()
-            u = self.policy.sample(o)
+            u = self.policy.sample(o, m)
             return self.policy.squash(u).numpy(), u.numpy()
 
     # ------------------------------------------------------------------ training
@@ -131,19 +145,22 @@ class PolicyAgent(Agent):
         import torch
 
         obs, _ = env.reset(seed=seed)
-        keep = {"obs": [], "u": [], "reward": [], "alive": []}
+        keep = {"obs": [], "u": [], "reward": [], "alive": [], "mask": []}
         for _ in range(self.max_moves):
             alive = ~env.done
             if not alive.any():
                 break
-            moves, u = self.act(obs, sample=True)
+            mask = self.legal_cells(env)
+            moves, u = self.act(obs, sample=True, mask=mask)
             keep["obs"].append(obs)
             keep["u"].append(u)
+            if mask is not None:
+                keep["mask"].append(mask)
             keep["alive"].append(alive.astype(np.float32))
             obs, reward, _, _, _ = env.step(moves)
             keep["reward"].append(reward.astype(np.float32))
-        t = {k: torch.as_tensor(np.stack(v)) for k, v in keep.items()}
-        return Rollout(t["obs"], t["u"], t["reward"], t["alive"], env.progress.copy())
+        t = {k: torch.as_tensor(np.stack(v)) for k, v in keep.items() if v}
+        return Rollout(t["obs"], t["u"], t["reward"], t["alive"], env.progress.copy(), t.get("mask"))
 
     def loss(self, ro: Rollout) -> tuple[torch.Tensor, dict]:
         """The policy + value loss of one rollout, and figures to log."""
@@ -154,8 +171,9 @@ class PolicyAgent(Agent):
         m = ro.alive.bool()
         a = adv[m]
         a = (a - a.mean()) / (a.std() + 1e-6)
-        logp = self.policy.log_prob(ro.obs[m], ro.u[m])
-        ent = self.policy.entropy(ro.obs[m]).mean()
+        mask = None if ro.mask is None else ro.mask[m]
+        logp = self.policy.log_prob(ro.obs[m], ro.u[m], mask)
+        ent = self.policy.entropy(ro.obs[m], mask).mean()
         return -(logp * a).mean() - self.entropy * ent, {"entropy": float(ent.detach())}
 
     def fit(self, model, sim, seconds: float | None = None, max_updates: int | None = None,
@@ -245,22 +263,40 @@ class PolicyAgent(Agent):
             raise InputError(f"{self.name}: no trained policy; train it with `python -m lfo.train` (its "
                              f"policies/ folder) or call fit() first")
 
-    def moves(self, obs: np.ndarray, refused: np.ndarray) -> np.ndarray:
+    def moves(self, obs: np.ndarray, refused, streams: list[np.random.Generator],
+              mask: np.ndarray | None = None) -> np.ndarray:
         """How a trained policy acts: its most likely move, except after a refused move, where
-        the same scene would ask for the same move again: there a move is drawn from the policy."""
-        moves, _ = self.act(obs)
-        if np.any(refused):
-            drawn, _ = self.act(obs, sample=True)
-            moves = np.where(np.reshape(refused, (-1,) + (1,) * (moves.ndim - 1)), drawn, moves)
+        the same scene would ask for the same move again: there a move is drawn from the policy.
+
+        Row ``i`` draws from its own stream ``streams[i]`` (one per layout, :func:`layout_streams`),
+        so a layout is performed the same alone, in any batch, and in 2-D and 3-D wherever the
+        poses agree. ``mask``: the cells the discrete head may pick (:meth:`legal_cells`)."""
+        import torch
+
+        moves, _ = self.act(obs, mask=mask)
+        rows = np.flatnonzero(np.asarray(refused, bool))
+        if len(rows):
+            noise = torch.as_tensor(np.stack([self.policy.noise(streams[i]) for i in rows]), dtype=torch.float32)
+            with torch.no_grad():
+                o = torch.as_tensor(np.asarray(obs, np.float32)[rows])
+                m = None if mask is None else torch.as_tensor(np.asarray(mask, bool)[rows])
+                moves[rows] = self.policy.squash(self.policy.draw(o, noise, m)).numpy()
         return moves
+
+    def layout_streams(self, n: int, first: int = 0) -> list[np.random.Generator]:
+        """The draw streams of layouts ``first .. first + n - 1``: seeded by the agent's seed and the index."""
+        return [np.random.default_rng([self.seed, first + i]) for i in range(n)]
 
     def perform(self, layout, model, sim, rng, time_budget=None):
         """Perform one layout (:meth:`perform_many` of one: the vector env of one episode, which is
         ``StaticFrame(Slide2D-v1)`` step for step)."""
         return self.perform_many([layout], model, sim, rng, time_budget)[0]
 
-    def perform_many(self, layouts, model, sim, rng=None, time_budget=None) -> list:
+    def perform_many(self, layouts, model, sim, rng=None, time_budget=None, first: int = 0) -> list:
         """Perform every layout at once in the vector env (one policy pass and one model call a move).
+
+        ``first``: the index of the first layout in the whole set (its draw stream,
+        :meth:`layout_streams`), so a set split into parts performs as the whole does.
 
         An episode ends as in training, at the progress threshold or after ``max_moves`` moves
         (:meth:`moves` says how a move is chosen). Ending it after two refused moves in a row
@@ -268,29 +304,25 @@ class PolicyAgent(Agent):
         moves drawn after a refusal are often what gets a performance past B or round it.
         Each demonstration's time is the batch's over its size.
         """
-        import torch
-
         self._ready()
         t0 = time.perf_counter()
         env = self.make_vector_env(model, sim, len(layouts))
         obs, _ = env.reset(options={"layouts": list(layouts)})
-        with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(self.seed)
-            while not env.done.all():
-                obs, _, _, _, _ = env.step(self.moves(obs, env.refused))
-                if time_budget and time.perf_counter() - t0 > time_budget * len(layouts):
-                    break
+        streams = self.layout_streams(len(layouts), first)
+        while not env.done.all():
+            obs, _, _, _, _ = env.step(self.moves(obs, env.refused, streams, self.legal_cells(env)))
+            if time_budget and time.perf_counter() - t0 > time_budget * len(layouts):
+                break
         each = round((time.perf_counter() - t0) / len(layouts), 6)
         return [env.demonstration(i, self.name, seconds=each) for i in range(len(layouts))]
 
-    def perform_in_physics(self, layout, model, table):
+    def perform_in_physics(self, layout, model, table, index: int = 0):
         """Closed loop in ``lfo/Slide3D-v1``: each move chosen from the pose physics reached
-        (ended as :meth:`perform_many` ends an episode). Moves whose corridor meets the other
+        (ended as :meth:`perform_many` ends an episode; the discrete head's mask is read from
+        those poses too; ``index``: the layout's index in its set, for its draw stream). Moves whose corridor meets the other
         cube are refused as in 2-D (``refuse_contact``): pushed into B by the hand, the policies
         trained in 2-D knocked it askew (next to, continuous: 0.70 and 0.60 in 3-D against 0.88
         and 0.98 in 2-D)."""
-        import torch
-
         from lfo.envs.slide3d_v1 import Slide3DEnv
 
         self._ready()
@@ -300,13 +332,12 @@ class PolicyAgent(Agent):
                                 self.max_moves)
         try:
             obs, _ = env.reset(options={"layout": layout})
-            done = False
-            with torch.random.fork_rng(devices=[]):
-                torch.manual_seed(self.seed)
-                while not done:
-                    move = self.moves(obs[None], [obs[-1] > 0.5])
-                    obs, _, term, trunc, _ = env.step(move[0])
-                    done = term or trunc
+            streams, done = self.layout_streams(1, index), False
+            while not done:
+                mask = self.legal_cells(env)
+                move = self.moves(obs[None], [obs[-1] > 0.5], streams, None if mask is None else mask[None])
+                obs, _, term, trunc, _ = env.step(move[0])
+                done = term or trunc
             return env.unwrapped.demonstration(self.name, seconds=round(time.perf_counter() - t0, 4))
         finally:
             env.close()
@@ -348,7 +379,10 @@ def load_policy(agent: PolicyAgent, path, sim) -> PolicyAgent:
 
 
 def load_saved_policy(agent_name: str, path: Path, params: dict, sim) -> PolicyAgent:
-    """The agent ``agent_name`` rebuilt as it was saved (its ``.json`` shape over ``params``) with its weights."""
+    """The agent ``agent_name`` rebuilt as it was saved (its ``.json`` shape over ``params``) with its weights.
+
+    The saved seed (of the moves drawn after a refused move) is kept unless ``params`` names one,
+    so a reloaded policy acts as the one that was saved."""
     from lfo import agents as registry
 
     meta = {}
@@ -360,7 +394,10 @@ def load_saved_policy(agent_name: str, path: Path, params: dict, sim) -> PolicyA
         if not isinstance(meta, dict) or meta.get("format", POLICY_FORMAT) != POLICY_FORMAT:
             raise InputError(f"not a saved policy's description (expected format {POLICY_FORMAT})", info)
     shape = {k: meta[k] for k in ("hidden", "max_moves") if isinstance(meta.get(k), int) and 1 <= meta[k] <= 4096}
-    agent = registry.make(agent_name, **{**dict(params), **shape})
+    if meta:  # a policy saved before the discrete head's mask was trained and acts without it
+        shape["mask_off_table"] = meta.get("mask_off_table") is True
+    saved_seed = {"seed": meta["seed"]} if isinstance(meta.get("seed"), int) else {}  # draws after a refusal
+    agent = registry.make(agent_name, **{**saved_seed, **dict(params), **shape})
     return load_policy(agent, path, sim)
 
 
@@ -373,5 +410,5 @@ def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
         torch.save(agent.state_dict(), tmp)
     atomic.write_json(folder / f"{name}.json", {
         "format": POLICY_FORMAT, "agent": name, "discrete": agent.discrete, "hidden": agent.hidden,
-        "max_moves": agent.max_moves, "seed": agent.seed, "observation": f"lfo.envs.static_frame ({frame.OBS_DIM})",
+        "max_moves": agent.max_moves, "mask_off_table": agent.masked, "seed": agent.seed, "observation": f"lfo.envs.static_frame ({frame.OBS_DIM})",
         "reach_block_sizes": frame.REACH, "updates": len(agent.curve), "cloned": agent.cloned})

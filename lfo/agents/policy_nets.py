@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -32,50 +33,78 @@ class SquashedGaussianPolicy(nn.Module):
         self.mu = mlp(n_obs, n_act, hidden)
         self.log_std = nn.Parameter(torch.full((n_act,), log_std))
 
-    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
-        """The Gaussian on the unsquashed ``u``."""
+    def dist(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.distributions.Distribution:
+        """The Gaussian on the unsquashed ``u`` (``mask`` is the discrete head's; a box has no cells)."""
         std = self.log_std.clamp(-5.0, 1.0).exp()
         return torch.distributions.Independent(torch.distributions.Normal(self.mu(obs), std), 1)
 
-    def log_prob(self, obs: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
+    def log_prob(self, obs: torch.Tensor, u: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         return self.dist(obs).log_prob(u) - torch.log1p(-torch.tanh(u) ** 2 + 1e-6).sum(-1)
 
-    def sample(self, obs: torch.Tensor) -> torch.Tensor:
+    def sample(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         return self.dist(obs).sample()
+
+    def noise(self, rng: np.random.Generator) -> np.ndarray:
+        """One row of the noise :meth:`draw` turns into a sample: standard normal."""
+        return rng.standard_normal(self.log_std.shape[0])
+
+    def draw(self, obs: torch.Tensor, noise: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        """A sample of ``u`` from given noise (the same law as :meth:`sample`): ``mu + std * noise``."""
+        return self.mu(obs) + self.log_std.clamp(-5.0, 1.0).exp() * noise
 
     @staticmethod
     def squash(u: torch.Tensor) -> torch.Tensor:
         return torch.tanh(u)
 
-    def mode(self, obs: torch.Tensor) -> torch.Tensor:
+    def mode(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         return torch.tanh(self.mu(obs))
 
-    def entropy(self, obs: torch.Tensor) -> torch.Tensor:
+    def entropy(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         return self.dist(obs).entropy()
 
 
 class CategoricalPolicy(nn.Module):
-    """Logits over the discrete grid cells."""
+    """Logits over the discrete grid cells.
+
+    ``mask`` (bool, the cells' shape; True = allowed) leaves cells out of every method, as
+    MaskablePPO does: their logits are set to ``MASKED``, so they are never drawn, the mode never
+    names them, and log-probabilities and entropy are those of the distribution over the rest.
+    """
+
+    #: The logit of a masked cell: its probability underflows to 0 in float32.
+    MASKED = -1e9
 
     def __init__(self, n_obs: int, n_act: int, hidden: int = 64):
         super().__init__()
         self.logits = mlp(n_obs, n_act, hidden)
 
-    def dist(self, obs: torch.Tensor) -> torch.distributions.Distribution:
-        return torch.distributions.Categorical(logits=self.logits(obs))
+    def masked_logits(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        logits = self.logits(obs)
+        return logits if mask is None else logits.masked_fill(~mask, self.MASKED)
 
-    def log_prob(self, obs: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
-        return self.dist(obs).log_prob(a)
+    def dist(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.distributions.Distribution:
+        return torch.distributions.Categorical(logits=self.masked_logits(obs, mask))
 
-    def sample(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.dist(obs).sample()
+    def log_prob(self, obs: torch.Tensor, a: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return self.dist(obs, mask).log_prob(a)
+
+    def sample(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return self.dist(obs, mask).sample()
+
+    def noise(self, rng: np.random.Generator) -> np.ndarray:
+        """One row of the noise :meth:`draw` turns into a sample: standard Gumbel, one per cell."""
+        return rng.gumbel(size=self.logits[-1].out_features)
+
+    def draw(self, obs: torch.Tensor, noise: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        """A sample from given noise (the same law as :meth:`sample`): the Gumbel-max trick."""
+        return (self.masked_logits(obs, mask) + noise).argmax(-1)
 
     @staticmethod
     def squash(a: torch.Tensor) -> torch.Tensor:
         return a
 
-    def mode(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.logits(obs).argmax(-1)
+    def mode(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return self.masked_logits(obs, mask).argmax(-1)
 
-    def entropy(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.dist(obs).entropy()
+    def entropy(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return self.dist(obs, mask).entropy()

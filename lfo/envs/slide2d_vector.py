@@ -127,6 +127,13 @@ class Slide2DVectorEnv(VectorEnv):
             self._begin(idx, layouts)
         return self._observe(), {"progress": self.progress.copy()}
 
+    def action_masks(self) -> np.ndarray:
+        """(num_envs, cells) bool of the discrete moves that keep each mover on the table
+        (:func:`lfo.envs.static_frame.on_table_cells`; MaskablePPO's method name)."""
+        if not self.discrete:
+            raise ValueError("action_masks: the continuous moves have no cells to mask")
+        return frame.on_table_cells(self.poses, self.sim.block_size, self.sim.table.extent, self.grid)
+
     def step(self, actions):
         active = ~self.done
         live = np.flatnonzero(active)

@@ -48,6 +48,7 @@ import numpy as np
 from gymnasium import spaces
 
 from lfo.core.angles import wrap_pi, wrap_quarter
+from lfo.sim2d import geometry
 from lfo.sim2d.grid import QualitativeGrid
 
 OBS_DIM = 19
@@ -143,6 +144,22 @@ def targets(actions, poses: np.ndarray, discrete: bool, block_size: float,
     return np.column_stack([xy, wrap_quarter(static[:, 2] + a[:, 2] * math.pi / 4)])
 
 
+def on_table_cells(poses: np.ndarray, block_size: float, table, grid: QualitativeGrid | None = None) -> np.ndarray:
+    """(N, cells) bool: which discrete moves keep the mover on the table all the way, in scenes
+    ``poses`` (N, 2, 3), mover first. This is the discrete head's action mask (as MaskablePPO's).
+    Without it, the grid ring that "away" needs was off the table in the mover's direction, and the
+    policy settled on the ring short of it (docs/agents.md). A scene with no such cell (none on a
+    table wider than the grid) gets every cell, so the policy still has a move to be refused."""
+    grid = grid or QualitativeGrid(block_size=block_size)
+    poses = np.asarray(poses, float).reshape(-1, 2, 3)
+    n, k = len(poses), len(grid)
+    scenes = np.repeat(poses, k, axis=0)
+    ends = targets(np.tile(np.arange(k), n), scenes, True, block_size, grid)
+    ok = geometry.path_on_table(scenes[:, 0], ends, block_size, table).reshape(n, k)
+    ok[~ok.any(1)] = True
+    return ok
+
+
 def action_of(target: np.ndarray, poses: np.ndarray, block_size: float) -> np.ndarray:
     """(N, 3) continuous moves that ask for ``target`` in scenes ``poses`` (inverse of :func:`targets`, clipped)."""
     target, poses = np.atleast_2d(np.asarray(target, float)), np.asarray(poses, float).reshape(-1, 2, 3)
@@ -216,6 +233,13 @@ class StaticFrame(gym.Wrapper):
         env = self.env
         return targets(np.asarray(action)[None] if self.discrete else action, self._mover_first(env.poses),
                        self.discrete, env.sim.block_size, env.grid)[0]
+
+    def action_masks(self) -> np.ndarray:
+        """(cells,) bool of the discrete moves that keep the mover on the table (:func:`on_table_cells`)."""
+        env = self.env
+        if not self.discrete:
+            raise ValueError("action_masks: the continuous moves have no cells to mask")
+        return on_table_cells(self._mover_first(env.poses), env.sim.block_size, env.sim.table.extent, env.grid)[0]
 
     def step(self, action):
         before = self._mover_first(self.env.poses)

@@ -66,9 +66,9 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
 
         agent = load_saved_policy(agent_name, policy_file(policies, agent_name), agent_params, sim)
         if physics:
-            return [agent.perform_in_physics(layout, model, table)
-                    for layout in tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar)]
-        return agent.perform_many(layouts, model, sim, time_budget=time_budget)
+            return [agent.perform_in_physics(layout, model, table, first + i)
+                    for i, layout in enumerate(tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar))]
+        return agent.perform_many(layouts, model, sim, time_budget=time_budget, first=first)
     demos = []
     for i, layout in enumerate(tqdm(layouts, desc=f"perform {action}", disable=not progress_bar or len(layouts) < 5)):
         demos.append(agent.perform(layout, model, sim, np.random.default_rng([seed, first + i]), time_budget=time_budget))

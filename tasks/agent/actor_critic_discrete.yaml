@@ -15,4 +15,5 @@ params:
   warm_start: true      # clone the captured takes' moves first (lfo/agents/warm_start.py)
   clone_steps: 400      # Adam steps of that cloning
   curriculum: 0.3       # share of the budget over which layouts widen from the table's middle to its edges
+  mask_off_table: true  # never pick a cell whose slide would leave the table (lfo/envs/static_frame.py)
   train_seconds: 60.0   # the budget when no other is given (lfo.train uses agents.train_seconds)

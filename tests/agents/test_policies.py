@@ -135,3 +135,55 @@ def test_the_observation_is_the_same_wherever_the_scene_stands_on_the_table():
     q[0, :, 2] += th
     b = frame.observe(q, q, [0.3], [2], 10, [0.5], (-5, -5, 5, 5), 0.15)
     np.testing.assert_allclose(a, b, atol=1e-5)  # the edges are all far: their room is capped
+
+
+@pytest.mark.parametrize("name", ["actor_critic_continuous", "reinforce_discrete"])
+def test_a_layout_is_performed_the_same_alone_in_a_batch_and_in_a_split_set(name):
+    """The moves drawn after a refusal come from each layout's own stream, not the batch's."""
+    import torch
+
+    model, sim = RuleProgress("next_to"), Sim2D()
+    agent = agents.make(name, max_moves=6, seed=4)
+    agent.build(sim.block_size)
+    with torch.no_grad():  # a policy that aims through or into B: many refusals, then draws
+        last = agent.policy.logits[-1] if agent.discrete else agent.policy.mu[-1]
+        last.bias.zero_()
+        if agent.discrete:
+            last.bias[4 * 20] = 3.0  # the cell touching B on its far side: the slide meets B
+        else:
+            last.bias[1] = -3.0  # a centre one block size from B's: into it unless aligned
+    layouts = random_layouts(12, 31)
+    whole = agent.perform_many(layouts, model, sim)
+    assert sum(not s.ok for d in whole for s in d.steps) >= 3  # refusals, so the draws matter here
+    parts = agent.perform_many(layouts[:5], model, sim) + agent.perform_many(layouts[5:], model, sim, first=5)
+    alone = agent.perform_many(layouts[7:8], model, sim, first=7)
+    def same(a, b):  # the same moves (to float rounding: a batch's matrix products round otherwise)
+        return [len(d.steps) for d in a] == [len(d.steps) for d in b] and all(
+            np.allclose([s.to for s in x.steps], [s.to for s in y.steps], atol=1e-8) for x, y in zip(a, b))
+
+    assert same(parts, whole) and same(alone, whole[7:8])
+    shifted = agent.perform_many(layouts[5:], model, sim)  # the same layouts with other streams
+    assert not same(shifted, whole[5:])
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+def test_a_draw_from_noise_follows_the_policy_s_own_law(discrete):
+    import torch
+
+    agent = agents.make("reinforce_discrete" if discrete else "reinforce_continuous", seed=0)
+    agent.build(0.15)
+    with torch.no_grad():  # a law far from uniform, so that a wrong draw would show
+        (agent.policy.logits[-1] if discrete else agent.policy.mu[-1]).bias[:3] = torch.tensor([3.0, 2.0, -1.0])
+    obs = torch.as_tensor(frame.observe(*(np.array([lay.blocks for lay in LAYOUTS[:1]], float),) * 2, [0.2], [1],
+                                        10, [0.0], (-0.75, -0.75, 0.75, 0.75), 0.15)).repeat(4000, 1)
+    rng = np.random.default_rng(0)
+    noise = torch.as_tensor(np.stack([agent.policy.noise(rng) for _ in range(4000)]), dtype=torch.float32)
+    with torch.no_grad():
+        drawn, sampled = agent.policy.draw(obs, noise), agent.policy.sample(obs)
+    if discrete:  # the cells' frequencies agree with the softmax
+        probs = agent.policy.dist(obs[:1]).probs[0].detach().numpy()
+        freq = np.bincount(drawn.numpy(), minlength=len(probs)) / len(drawn)
+        assert np.abs(freq - probs).max() < 0.02
+    else:
+        np.testing.assert_allclose(drawn.mean(0), sampled.mean(0), atol=0.03)
+        np.testing.assert_allclose(drawn.std(0), sampled.std(0), rtol=0.1)
