@@ -129,10 +129,15 @@ class Slide2DVectorEnv(VectorEnv):
 
     def action_masks(self) -> np.ndarray:
         """(num_envs, cells) bool of the discrete moves that keep each mover on the table
-        (:func:`lfo.envs.static_frame.on_table_cells`; MaskablePPO's method name)."""
+        (:func:`lfo.envs.static_frame.on_table_cells`; MaskablePPO's method name). An ended
+        episode, whose move is ignored, gets every cell (it is not computed)."""
         if not self.discrete:
             raise ValueError("action_masks: the continuous moves have no cells to mask")
-        return frame.on_table_cells(self.poses, self.sim.block_size, self.sim.table.extent, self.grid)
+        mask = np.ones((self.num_envs, len(self.grid)), bool)
+        live = np.flatnonzero(~self.done)
+        if len(live):
+            mask[live] = frame.on_table_cells(self.poses[live], self.sim.block_size, self.sim.table.extent, self.grid)
+        return mask
 
     def step(self, actions):
         active = ~self.done

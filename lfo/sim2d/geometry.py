@@ -93,7 +93,33 @@ def inside_table(poses: np.ndarray, size: float, table, margin=0.0) -> np.ndarra
 
 
 def path_on_table(start: np.ndarray, targets: np.ndarray, size: float, table, pieces: int = SWEEP_PIECES) -> np.ndarray:
-    """Whether every instant of each slide keeps the square on the (convex) table."""
+    """Whether every instant of each slide keeps the square on the (convex) table.
+
+    A slide whose two ends keep a disc of radius ``r (2 - cos(pi / 8 pieces))`` (``r`` the square's
+    half diagonal) on the table is on it without sweeping: its sampled centres lie on the segment
+    between the ends, which the table shrunk by that radius holds, and at each of them the square
+    with its sagitta margin (at most ``r (1 - cos(pi / 8 pieces))`` for a turn of at most 45°) lies
+    in the disc. Only the other slides, near an edge, are swept (:func:`_swept_on_table`); the
+    result is the sweep's for every slide (tested). The discrete policies' mask asks this of 160
+    slides a scene at every move.
+    """
+    targets = np.atleast_2d(np.asarray(targets, float))
+    start = np.broadcast_to(np.asarray(start, float), targets.shape)
+    radius = size / math.sqrt(2) * (2.0 - math.cos(math.pi / (8 * pieces)))
+    ok = _disc_on_table(start, radius, table) & _disc_on_table(targets, radius, table)
+    rest = np.flatnonzero(~ok)
+    if len(rest):
+        ok[rest] = _swept_on_table(start[rest], targets[rest], size, table, pieces)
+    return ok
+
+
+def _disc_on_table(poses: np.ndarray, radius: float, table) -> np.ndarray:
+    x, y = poses[:, 0], poses[:, 1]
+    return (x - radius >= table[0]) & (x + radius <= table[2]) & (y - radius >= table[1]) & (y + radius <= table[3])
+
+
+def _swept_on_table(start: np.ndarray, targets: np.ndarray, size: float, table, pieces: int) -> np.ndarray:
+    """:func:`path_on_table` by sweeping: the square at each sampled pose, with the sagitta of its turn."""
     path = sweep_poses(start, targets, pieces)
     dtheta = np.abs(wrap_quarter(path[:, 1, 2] - path[:, 0, 2]))
     sagitta = (size / math.sqrt(2)) * (1.0 - np.cos(dtheta / 2))

@@ -74,6 +74,11 @@ def test_the_vector_env_and_the_single_env_give_the_same_mask():
         env = frame.make_static(action="away", discrete=True)
         env.reset(options={"layout": lay})
         np.testing.assert_array_equal(env.action_masks(), venv.action_masks()[i])
+    live = venv.action_masks()
+    venv.done[1] = True  # an ended episode's move is ignored: its mask is not computed
+    ended = venv.action_masks()
+    assert ended[1].all() and not live[1].all()
+    np.testing.assert_array_equal(ended[[0, 2]], live[[0, 2]])
     with pytest.raises(ValueError, match="no cells"):
         Slide2DVectorEnv(2, discrete=False).action_masks()
 

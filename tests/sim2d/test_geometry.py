@@ -107,3 +107,19 @@ def test_path_on_table():
     # fits at yaw 0 but turning to 45 deg sticks a corner over the edge
     snug = np.array([[0.762 - BS / 2 - 0.001, 0.0, math.pi / 4 - 0.01]])
     assert not geometry.path_on_table(np.zeros(3), snug, BS, table)[0]
+
+
+def test_path_on_table_skips_the_sweep_only_where_it_would_say_yes():
+    """The disc shortcut gives the sweep's answer on every slide, near the edges and far from them."""
+    rng = np.random.default_rng(3)
+    table = (-0.75, -0.6, 0.75, 0.6)
+    n = 20_000
+    start = np.column_stack([rng.uniform(-0.8, 0.8, n), rng.uniform(-0.65, 0.65, n), rng.uniform(-np.pi, np.pi, n)])
+    ends = start + np.column_stack([rng.normal(0, 0.3, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+    swept = geometry._swept_on_table(start, ends, BS, table, geometry.SWEEP_PIECES)
+    fast = geometry.path_on_table(start, ends, BS, table)
+    np.testing.assert_array_equal(fast, swept)
+    assert 0.2 < swept.mean() < 0.8  # both answers are well represented
+    one = geometry.path_on_table(start[0], ends[:50], BS, table)  # one start for many slides
+    np.testing.assert_array_equal(one, geometry._swept_on_table(np.repeat(start[:1], 50, 0), ends[:50], BS, table,
+                                                                 geometry.SWEEP_PIECES))
