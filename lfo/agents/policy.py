@@ -268,7 +268,7 @@ class PolicyAgent(Agent):
         """How a trained policy acts: its most likely move, except after a refused move, where
         the same scene would ask for the same move again: there a move is drawn from the policy.
 
-        Row ``i`` draws from its own stream ``streams[i]`` (one per layout, :func:`layout_streams`),
+        Row ``i`` draws from its own stream ``streams[i]`` (one per layout, :meth:`layout_streams`),
         so a layout is performed the same alone, in any batch, and in 2-D and 3-D wherever the
         poses agree. ``mask``: the cells the discrete head may pick (:meth:`legal_cells`)."""
         import torch
@@ -318,11 +318,11 @@ class PolicyAgent(Agent):
 
     def perform_in_physics(self, layout, model, table, index: int = 0):
         """Closed loop in ``lfo/Slide3D-v1``: each move chosen from the pose physics reached
-        (ended as :meth:`perform_many` ends an episode; the discrete head's mask is read from
-        those poses too; ``index``: the layout's index in its set, for its draw stream). Moves whose corridor meets the other
-        cube are refused as in 2-D (``refuse_contact``): pushed into B by the hand, the policies
-        trained in 2-D knocked it askew (next to, continuous: 0.70 and 0.60 in 3-D against 0.88
-        and 0.98 in 2-D)."""
+        (ended as :meth:`perform_many` ends an episode). The discrete head's mask is read from
+        those poses too; ``index`` is the layout's index in its set, for its draw stream. Moves
+        whose corridor meets the other cube are refused as in 2-D (``refuse_contact``): pushed into
+        B by the hand, the policies trained in 2-D knocked it askew (next to, continuous: 0.70 and
+        0.60 in 3-D against 0.88 and 0.98 in 2-D)."""
         from lfo.envs.slide3d_v1 import Slide3DEnv
 
         self._ready()
@@ -394,7 +394,7 @@ def load_saved_policy(agent_name: str, path: Path, params: dict, sim) -> PolicyA
         if not isinstance(meta, dict) or meta.get("format", POLICY_FORMAT) != POLICY_FORMAT:
             raise InputError(f"not a saved policy's description (expected format {POLICY_FORMAT})", info)
     shape = {k: meta[k] for k in ("hidden", "max_moves") if isinstance(meta.get(k), int) and 1 <= meta[k] <= 4096}
-    if meta:  # a policy saved before the discrete head's mask was trained and acts without it
+    if meta:  # as saved; a .json without the key predates the mask: trained, and so acting, without it
         shape["mask_off_table"] = meta.get("mask_off_table") is True
     saved_seed = {"seed": meta["seed"]} if isinstance(meta.get("seed"), int) else {}  # draws after a refusal
     agent = registry.make(agent_name, **{**saved_seed, **dict(params), **shape})

@@ -33,7 +33,9 @@ present bearing, centre distance ``1 + (a1 + 1) / 2 * (reach - 1)`` block sizes,
 a2 * π/4``. Discrete, ``Discrete(160)``: the cells of :class:`lfo.sim2d.grid.QualitativeGrid` (8
 sectors x 5 gap rings x 4 yaw bins, the search agents' move set), with the sector counted from
 the one nearest the mover's present bearing (cell ``sector * 20 + ring * 4 + yaw bin``; the
-grid's own numbering, that ``lfo/Slide2D-v1`` uses, starts at B's +x face).
+grid's own numbering, that ``lfo/Slide2D-v1`` uses, starts at B's +x face). The discrete
+policies mask the cells whose slide would leave the table (:func:`on_table_cells`, the envs'
+``action_masks()``).
 
 :class:`StaticFrame` puts this view on one ``lfo/Slide2D-v1`` or ``lfo/Slide3D-v1`` env;
 :class:`lfo.envs.slide2d_vector.Slide2DVectorEnv` steps many at once with the same arrays.
@@ -148,8 +150,9 @@ def on_table_cells(poses: np.ndarray, block_size: float, table, grid: Qualitativ
     """(N, cells) bool: which discrete moves keep the mover on the table all the way, in scenes
     ``poses`` (N, 2, 3), mover first. This is the discrete head's action mask (as MaskablePPO's).
     Without it, the grid ring that "away" needs was off the table in the mover's direction, and the
-    policy settled on the ring short of it (docs/agents.md). A scene with no such cell (none on a
-    table wider than the grid) gets every cell, so the policy still has a move to be refused."""
+    policy settled on the ring short of it (docs/agents.md). A scene where no cell stays on the
+    table (only a table smaller than the grid's reach allows one) gets every cell, so that the
+    policy still has a move, which the simulator then refuses."""
     grid = grid or QualitativeGrid(block_size=block_size)
     poses = np.asarray(poses, float).reshape(-1, 2, 3)
     n, k = len(poses), len(grid)
