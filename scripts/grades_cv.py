@@ -142,7 +142,8 @@ def main(argv: list[str]) -> dict:
         from lfo.synth.performer import STYLES
 
         sets["synthetic-style"] = style_demos(sorted(STYLES), args.styles, 0)
-    settings["styles"] = gf.guard_styles(args.guard_styles) if args.guard_styles > 0 and settings["guard"] is not None else []
+    watched = args.guard_styles > 0 and settings["guard"] is not None
+    settings["styles"] = gf.guard_styles(args.guard_styles) if watched else []
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()

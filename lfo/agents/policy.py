@@ -89,7 +89,6 @@ class PolicyAgent(Agent):
                  mask_off_table: bool = True):
         self.discrete = bool(discrete)
         self.mask_off_table = bool(mask_off_table)
-        self.masked = self.discrete and self.mask_off_table
         self.hidden, self.lr, self.gamma = int(hidden), float(lr), float(gamma)
         self.batch, self.max_moves = int(batch), int(max_moves)
         self.entropy, self.warm_start, self.clone_steps = float(entropy), bool(warm_start), int(clone_steps)
@@ -100,6 +99,11 @@ class PolicyAgent(Agent):
         self.policy = self.value = None
         self.curve: list[dict] = []
         self.cloned: dict = {}
+
+    @property
+    def masked(self) -> bool:
+        """Whether moves are masked: the discrete head with ``mask_off_table`` (a box has no cells)."""
+        return self.discrete and self.mask_off_table
 
     # ------------------------------------------------------------------ networks
     def build(self, block_size: float) -> None:
@@ -118,7 +122,8 @@ class PolicyAgent(Agent):
         None where nothing is masked (the continuous head, or ``mask_off_table=False``)."""
         return env.action_masks() if self.masked else None
 
-    def act(self, obs: np.ndarray, sample: bool = False, mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def act(self, obs: np.ndarray, sample: bool = False,
+            mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Moves for a batch of observations: (the env's moves, what the rollout keeps: ``u`` or cells).
         ``mask``: (N, cells) bool, the cells the discrete head may pick (:meth:`legal_cells`)."""
         import torch
@@ -410,5 +415,6 @@ def save_policy(agent: PolicyAgent, folder: Path, name: str) -> None:
         torch.save(agent.state_dict(), tmp)
     atomic.write_json(folder / f"{name}.json", {
         "format": POLICY_FORMAT, "agent": name, "discrete": agent.discrete, "hidden": agent.hidden,
-        "max_moves": agent.max_moves, "mask_off_table": agent.masked, "seed": agent.seed, "observation": f"lfo.envs.static_frame ({frame.OBS_DIM})",
-        "reach_block_sizes": frame.REACH, "updates": len(agent.curve), "cloned": agent.cloned})
+        "max_moves": agent.max_moves, "mask_off_table": agent.masked, "seed": agent.seed,
+        "observation": f"lfo.envs.static_frame ({frame.OBS_DIM})", "reach_block_sizes": frame.REACH,
+        "updates": len(agent.curve), "cloned": agent.cloned})

@@ -33,10 +33,12 @@ class SquashedGaussianPolicy(nn.Module):
         self.mu = mlp(n_obs, n_act, hidden)
         self.log_std = nn.Parameter(torch.full((n_act,), log_std))
 
+    def std(self) -> torch.Tensor:
+        return self.log_std.clamp(-5.0, 1.0).exp()
+
     def dist(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> torch.distributions.Distribution:
         """The Gaussian on the unsquashed ``u`` (``mask`` is the discrete head's; a box has no cells)."""
-        std = self.log_std.clamp(-5.0, 1.0).exp()
-        return torch.distributions.Independent(torch.distributions.Normal(self.mu(obs), std), 1)
+        return torch.distributions.Independent(torch.distributions.Normal(self.mu(obs), self.std()), 1)
 
     def log_prob(self, obs: torch.Tensor, u: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         return self.dist(obs).log_prob(u) - torch.log1p(-torch.tanh(u) ** 2 + 1e-6).sum(-1)
@@ -50,7 +52,7 @@ class SquashedGaussianPolicy(nn.Module):
 
     def draw(self, obs: torch.Tensor, noise: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         """A sample of ``u`` from given noise (the same law as :meth:`sample`): ``mu + std * noise``."""
-        return self.mu(obs) + self.log_std.clamp(-5.0, 1.0).exp() * noise
+        return self.mu(obs) + self.std() * noise
 
     @staticmethod
     def squash(u: torch.Tensor) -> torch.Tensor:

@@ -66,8 +66,8 @@ def perform_layouts(action: str, agent_name: str, agent_params: dict, layouts, t
 
         agent = load_saved_policy(agent_name, policy_file(policies, agent_name), agent_params, sim)
         if physics:
-            return [agent.perform_in_physics(layout, model, table, first + i)
-                    for i, layout in enumerate(tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar))]
+            shown = tqdm(layouts, desc=f"perform {action} in 3-D", disable=not progress_bar)
+            return [agent.perform_in_physics(layout, model, table, first + i) for i, layout in enumerate(shown)]
         return agent.perform_many(layouts, model, sim, time_budget=time_budget, first=first)
     demos = []
     for i, layout in enumerate(tqdm(layouts, desc=f"perform {action}", disable=not progress_bar or len(layouts) < 5)):

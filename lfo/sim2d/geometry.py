@@ -88,6 +88,11 @@ def inside_table(poses: np.ndarray, size: float, table, margin=0.0) -> np.ndarra
     """Whether squares at ``poses`` ``(..., 3)`` lie wholly on ``table`` = (xmin, ymin, xmax, ymax)."""
     poses = np.asarray(poses, float)
     reach = 0.5 * size * (np.abs(np.cos(poses[..., 2])) + np.abs(np.sin(poses[..., 2]))) + np.asarray(margin)
+    return _centres_within(poses, reach, table)
+
+
+def _centres_within(poses: np.ndarray, reach, table) -> np.ndarray:
+    """Whether the centres of ``poses`` (..., 3) lie at least ``reach`` inside every edge of ``table``."""
     x, y = poses[..., 0], poses[..., 1]
     return (x - reach >= table[0]) & (x + reach <= table[2]) & (y - reach >= table[1]) & (y + reach <= table[3])
 
@@ -106,16 +111,11 @@ def path_on_table(start: np.ndarray, targets: np.ndarray, size: float, table, pi
     targets = np.atleast_2d(np.asarray(targets, float))
     start = np.broadcast_to(np.asarray(start, float), targets.shape)
     radius = size / math.sqrt(2) * (2.0 - math.cos(math.pi / (8 * pieces)))
-    ok = _disc_on_table(start, radius, table) & _disc_on_table(targets, radius, table)
+    ok = _centres_within(start, radius, table) & _centres_within(targets, radius, table)
     rest = np.flatnonzero(~ok)
     if len(rest):
         ok[rest] = _swept_on_table(start[rest], targets[rest], size, table, pieces)
     return ok
-
-
-def _disc_on_table(poses: np.ndarray, radius: float, table) -> np.ndarray:
-    x, y = poses[:, 0], poses[:, 1]
-    return (x - radius >= table[0]) & (x + radius <= table[2]) & (y - radius >= table[1]) & (y + radius <= table[3])
 
 
 def _swept_on_table(start: np.ndarray, targets: np.ndarray, size: float, table, pieces: int) -> np.ndarray:

@@ -165,6 +165,7 @@ def test_in_physics_the_mask_is_read_from_the_poses_physics_reached():
     finally:
         env.close()
     mask = frame.on_table_cells(poses_of([lay]), BS, SIM.table.extent)
-    agent = policy_that_wants(agents.make("actor_critic_discrete", max_moves=2, seed=0), int(np.flatnonzero(~mask[0])[0]))
+    off = int(np.flatnonzero(~mask[0])[0])
+    agent = policy_that_wants(agents.make("actor_critic_discrete", max_moves=2, seed=0), off)
     d = agent.perform_in_physics(lay, RuleProgress("away"), SIM.table)
     assert d.sim == "3d" and d.steps and all(s.ok for s in d.steps)
