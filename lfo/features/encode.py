@@ -41,12 +41,37 @@ reads differently. Its ``d.cardir`` counts the sectors of B's own faces (A's off
 B's yaw), so a take turned or shifted on the table reads exactly the same; in a mirror QTC's side
 (``qtc.q4``) and ``d.cardir``'s sense turn over (the rigid copies in training teach that).
 
+``feature_set="qual_start"`` measures the scene from where the take began, so that what a set of
+takes has in common is an action rather than the table's compass or one person's distances:
+``cardir`` becomes ``side``, the same eight sectors and ``eq`` of A's offset from B turned so that
+A's offset at the take's first frame points east (``side=e`` is "where A started", ``side=w`` "the
+far side of B"), ``d.cardir`` counts those sectors, and one more group comes last:
+
+======================  =====  ==============================================================
+side=<l>                9      the sector of A from B, turned by A's bearing at the take's start
+reld=<l>                5      centre distance over the take's start distance (at least one
+                               block size): halved <= 0.5 < nearer <= 0.8 < same <= 1.25 <
+                               farther <= 2 < doubled
+======================  =====  ==============================================================
+
+``qual_start_rel`` is ``qual_start`` with the end-state relations of ``qual_rel`` (before ``reld``).
+A take turned or shifted on the table reads exactly the same; a mirrored one reads as a fixed
+swap of columns (``side`` n<->s, ne<->se, nw<->sw; QTC's sides; ``d.cardir``'s sense). The
+take's first frame is ``poses[..., 0]``, or ``start`` when the poses continue a take (``prev``).
+
+``qual_reld`` is ``qual`` (the table's ``cardir`` kept) with ``reld`` last; ``qual_reld_orient``
+adds ``orient`` before it, without ``rcc``: 80 % of the shared performer's next-to takes end
+touching by ``rcc``, 31 % of the scripted styles' (which stop 0.07-0.2 block sizes short), so a
+model that reads ``rcc`` learns one person's touch.
+
 Changes of mos and QTC are not included: they are accelerations, need two frames of history,
 and would break the one-frame ``prev`` continuation; the sequence model sees consecutive
 frames anyway.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,16 +91,26 @@ from lfo.features.qsr import (
 from lfo.utils.errors import InputError
 
 #: Selectable feature sets (``features=`` in the train config).
-FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both", "qual_rel", "qual_inv")
+FEATURE_SETS: tuple[str, ...] = ("qual", "quant", "both", "qual_rel", "qual_inv", "qual_start", "qual_start_rel",
+                                 "qual_reld", "qual_reld_orient")
 #: The sets with qualitative columns, and those that also have the end-state relations.
-_QUALITATIVE = ("qual", "both", "qual_rel", "qual_inv")
-_RELATIONAL = ("qual_rel", "qual_inv")
+_QUALITATIVE = tuple(s for s in FEATURE_SETS if s != "quant")
+_RELATIONAL = ("qual_rel", "qual_inv", "qual_start_rel", "qual_reld_orient")
+#: The relational sets with the relative yaw (``orient``) but not the footprints' contact (``rcc``).
+_NO_CONTACT = ("qual_reld_orient",)
 #: The sets without the table-fixed compass direction of A from B (``cardir``): only relations
 #: between the two cubes, so a take turned on the table reads nearly the same (the change of
 #: direction, ``d.cardir``, still steps where a sector boundary is crossed).
 _TURN_FREE = ("qual_inv",)
 #: The sets without continuous columns, that :func:`extract_distinct` serves.
-DISTINCT_SETS: tuple[str, ...] = ("qual", "qual_rel", "qual_inv")
+DISTINCT_SETS: tuple[str, ...] = tuple(s for s in _QUALITATIVE if s != "both")
+#: The sets measured from the take's first frame (``start``): its distance there (``reld``), and for
+#: ``_SIDE`` A's bearing there (``side`` for the table's ``cardir``).
+_FROM_START = ("qual_start", "qual_start_rel", "qual_reld", "qual_reld_orient")
+_SIDE = ("qual_start", "qual_start_rel")
+#: ``reld``: the centre distance over the start distance, upper bounds of its bins (the last open).
+RELD_LABELS: tuple[str, ...] = ("halved", "nearer", "same", "farther", "doubled")
+RELD_BOUNDS: tuple[float, ...] = (0.5, 0.8, 1.25, 2.0)
 
 #: Frames per chunk: keeps every temporary in cache (about 4x faster than whole batches).
 _CHUNK_FRAMES = 4096
@@ -85,11 +120,14 @@ _D_CARDIR = ("ccw", "same", "cw", "other")
 _D_ARGD = ("closer", "same", "farther")
 
 
-def qualitative_names(params: QSRParams | None = None, relations: bool = False, compass: bool = True) -> list[str]:
+def qualitative_names(params: QSRParams | None = None, relations: bool = False, compass: bool = True,
+                      side: bool = False, reld: bool = False, contact: bool = True) -> list[str]:
     """Names of the qualitative columns for ``params`` (argd labels vary with it); ``relations``:
-    with the end-state relations (orient, rcc) after them; ``compass``: with ``cardir`` first."""
+    with the end-state relations (orient, rcc) after them; ``compass``: with ``cardir`` first;
+    ``side``: the sector from the start bearing for ``cardir``; ``reld``: the distance from the start's last;
+    ``contact=False``: the end-state relations without ``rcc``."""
     params = params or QSRParams()
-    names = [f"cardir={c}" for c in CARDIR_LABELS] if compass else []
+    names = [f"{'side' if side else 'cardir'}={c}" for c in CARDIR_LABELS] if compass else []
     names += [f"argd={c}" for c in params.argd_labels]
     names += [f"mos.{blk}={c}" for blk in ("A", "B") for c in ("m", "s")]
     names += [f"qtc.{q}={s}" for q in _QTC_SLOTS for s in _SYMBOLS]
@@ -97,8 +135,25 @@ def qualitative_names(params: QSRParams | None = None, relations: bool = False, 
     names += [f"d.argd={c}" for c in _D_ARGD]
     if relations:
         names += [f"orient={c}" for c in params.orient_labels]
-        names += [f"rcc={c}" for c in RCC_LABELS]
+        names += [f"rcc={c}" for c in RCC_LABELS] if contact else []
+    if reld:
+        names += [f"reld={c}" for c in RELD_LABELS]
     return names
+
+
+class _Groups(NamedTuple):
+    """The qualitative groups a feature set has (the arguments of :func:`qualitative_names`)."""
+
+    relations: bool  # orient, and rcc where ``contact``
+    compass: bool  # cardir (or side) first
+    side: bool  # cardir turned to the start bearing
+    reld: bool  # the distance over the start distance: the sets measured from the take's start
+    contact: bool
+
+
+def _groups(feature_set: str) -> _Groups:
+    return _Groups(feature_set in _RELATIONAL, feature_set not in _TURN_FREE, feature_set in _SIDE,
+                   feature_set in _FROM_START, feature_set not in _NO_CONTACT)
 
 
 def check_set(feature_set: str) -> str:
@@ -115,15 +170,17 @@ def feature_names(feature_set: str = "both", params: QSRParams | None = None) ->
     if feature_set in ("quant", "both"):
         names += list(quantitative.NAMES)
     if feature_set in _QUALITATIVE:
-        names += qualitative_names(params, feature_set in _RELATIONAL, feature_set not in _TURN_FREE)
+        names += qualitative_names(params, **_groups(feature_set)._asdict())
     return names
 
 
-def group_sizes(params: QSRParams | None = None, relations: bool = False, compass: bool = True) -> list[int]:
+def group_sizes(params: QSRParams | None = None, relations: bool = False, compass: bool = True,
+                reld: bool = False, contact: bool = True) -> list[int]:
     """Symbols per qualitative one-hot group, in column order (their sum is the qualitative width)."""
     params = params or QSRParams()
     sizes = [len(CARDIR_LABELS), len(params.argd_values), 2, 2, 3, 3, 3, 3, len(_D_CARDIR), len(_D_ARGD)]
-    sizes += [len(params.orient_values), len(RCC_LABELS)] if relations else []
+    sizes += ([len(params.orient_values)] + ([len(RCC_LABELS)] if contact else [])) if relations else []
+    sizes += [len(RELD_LABELS)] if reld else []
     return sizes if compass else sizes[1:]
 
 
@@ -142,16 +199,20 @@ def _relations(ext: np.ndarray, block_size: float, params: QSRParams, faces_yaw:
     return np.stack([cardir_index(a, b), argd_index(dist, np.asarray(params.argd_values) * block_size)])
 
 
-def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, block_size: float | None = None) -> np.ndarray:
+def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, block_size: float | None = None,
+                       start_dist: np.ndarray | None = None, contact: bool = True) -> np.ndarray:
     """Each frame's symbol in every group of :func:`group_sizes`: int8 (groups, frames), -1 where undefined.
 
     ``relations`` (2, 2, frames): :func:`_relations` of these frames and of their previous ones.
-    ``block_size``: given, the end-state relations (orient, rcc) too.
+    ``block_size``: given, the end-state relations (orient, and rcc unless not ``contact``) too.
+    ``start_dist`` (frames,): the centre distance at each frame's take start (at least a block size),
+    for ``reld``.
     """
     a, b = cur[..., 0, :2], cur[..., 1, :2]
     pa, pb = before[..., 0, :2], before[..., 1, :2]
     unknown = has_prev <= 0
-    codes = np.empty((len(group_sizes(params, block_size is not None)), len(cur)), dtype=np.int8)
+    sizes = group_sizes(params, block_size is not None, reld=start_dist is not None, contact=contact)
+    codes = np.empty((len(sizes), len(cur)), dtype=np.int8)
     (cd, ai), (pcd, pai) = relations
     codes[0], codes[1] = cd, ai
     for g, (p, pp) in enumerate(((a, pa), (b, pb)), start=2):
@@ -165,7 +226,11 @@ def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, bloc
     codes[2:10, unknown] = -1
     if block_size is not None:  # both depend on this frame alone: defined on a first frame too
         codes[10] = orient_index(cur[..., 0, 2], cur[..., 1, 2], params.orient_values)
-        codes[11] = rcc_index(cur[..., 0, :], cur[..., 1, :], block_size, params.touch)
+        if contact:
+            codes[11] = rcc_index(cur[..., 0, :], cur[..., 1, :], block_size, params.touch)
+    if start_dist is not None:
+        dist = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+        codes[-1] = argd_index(dist / start_dist, RELD_BOUNDS + (np.inf,))
     return codes
 
 
@@ -179,7 +244,7 @@ def _onehot(codes: np.ndarray, sizes: list[int], out: np.ndarray) -> None:
     assert off == len(out), "every qualitative column is written"
 
 
-def _validate(poses, moving, prev):
+def _validate(poses, moving, prev, start=None):
     try:
         poses = np.asarray(poses, dtype=np.float64)
     except (TypeError, ValueError):
@@ -201,7 +266,14 @@ def _validate(poses, moving, prev):
             raise InputError(f"prev: expected shape {want} (the frame before poses[..., 0, :, :]), got {prev.shape}")
         if not np.all(np.isfinite(prev)):
             raise InputError("prev: contains NaN or infinite values")
-    return poses, mov, prev
+    if start is not None:
+        start = np.asarray(start, dtype=np.float64)
+        want = poses.shape[:-3] + (2, 3)
+        if start.shape != want:
+            raise InputError(f"start: expected shape {want} (the take's first frame), got {start.shape}")
+        if not np.all(np.isfinite(start)):
+            raise InputError("start: contains NaN or infinite values")
+    return poses, mov, prev, start
 
 
 def _mover_first(poses: np.ndarray, mov: np.ndarray) -> np.ndarray:
@@ -214,7 +286,7 @@ def _mover_first(poses: np.ndarray, mov: np.ndarray) -> np.ndarray:
 
 
 def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "both",
-            params: QSRParams | None = None, prev=None) -> np.ndarray:
+            params: QSRParams | None = None, prev=None, start=None) -> np.ndarray:
     """Per-frame feature vectors.
 
     Args:
@@ -225,6 +297,9 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         params: QSR thresholds; default :class:`QSRParams`.
         prev: the poses one frame before ``poses[..., 0, :, :]``, (2, 3) or (N, 2, 3), so that
             ``extract(b, prev=a[-1]) == extract(concat(a, b))[len(a):]`` exactly.
+        start: the take's first frame, (2, 3) or (N, 2, 3), for the sets measured from it
+            (``qual_reld*``, ``qual_start*``; default ``poses[..., 0]``, needed with ``prev``):
+            ``extract(b, prev=a[-1], start=a[0])`` is then that tail too; other sets ignore it.
 
     Returns:
         float32 (T, D) or (N, T, D), D = ``len(feature_names(feature_set, params))``; all finite.
@@ -234,14 +309,14 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
     """
     check_set(feature_set)
     params = params or QSRParams()
-    cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
+    g = _groups(feature_set)
+    cur, before, has_prev, lead, ext, origin = _frames(poses, moving, prev, block_size, start, g.reld)
     nq = len(quantitative.COLUMNS)
     quant = feature_set in ("quant", "both")
-    rel = feature_set in _RELATIONAL
     dim = len(feature_names(feature_set, params))
-    compass = feature_set not in _TURN_FREE
-    sizes = group_sizes(params, rel, compass)
-    relations = _pair_relations(ext, block_size, params, compass) if feature_set in _QUALITATIVE else None
+    sizes = group_sizes(params, g.relations, g.compass, g.reld, g.contact)
+    relations = (_pair_relations(ext, block_size, params, g.compass, origin if g.side else None)
+                 if feature_set in _QUALITATIVE else None)
     # Every row depends only on (cur, before, has_prev) of its own frame, so the frames are
     # processed in cache-sized chunks, each written feature-axis first (contiguous column
     # writes) and transposed once into the output.
@@ -252,38 +327,46 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
         if quant:
             quantitative.compute(cur[s:e], before[s:e], has_prev[s:e], params.mos, buf)
         if feature_set in _QUALITATIVE:
-            codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
-                                       block_size if rel else None)
-            _onehot(codes if compass else codes[1:], sizes, buf[nq if quant else 0:])
+            codes = _chunk_codes((cur, before, has_prev), relations, origin, s, e, params, block_size, g)
+            _onehot(codes, sizes, buf[nq if quant else 0:])
         out[s:e] = buf.T
     return out.reshape(lead + (dim,))
 
 
+def _chunk_codes(frames, relations, origin, s: int, e: int, params: QSRParams, block_size: float,
+                 g: _Groups) -> np.ndarray:
+    """:func:`_qualitative_codes` of frames ``s:e`` of ``frames`` (cur, before, has_prev) in the groups
+    of ``g`` (without ``cardir`` for the turn-free sets): what :func:`extract` and
+    :func:`extract_distinct` both encode."""
+    cur, before, has_prev = frames
+    codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
+                               block_size if g.relations else None, None if origin is None else origin[1][s:e],
+                               g.contact)
+    return codes if g.compass else codes[1:]
+
+
 def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRParams | None = None,
-                     prev=None, feature_set: str = "qual") -> tuple[np.ndarray, np.ndarray]:
+                     prev=None, feature_set: str = "qual", start=None) -> tuple[np.ndarray, np.ndarray]:
     """The qualitative features as (their distinct rows (U, D) float32, every frame's row (..., T) int64).
 
     ``rows[index] == extract(poses, moving, block_size, feature_set, params, prev)`` exactly, without
     writing the one-hot row of every frame: a batch of agent continuations holds a few dozen
     distinct rows, and the progress model projects each once (:mod:`lfo.models.table_lstm`).
-    ``feature_set``: ``qual`` or ``qual_rel`` (the sets without continuous columns). Same
+    ``feature_set``: one of :data:`DISTINCT_SETS` (the sets without continuous columns). Same
     arguments and errors as :func:`extract`.
     """
     if feature_set not in DISTINCT_SETS:
         raise InputError(f"extract_distinct: feature set {feature_set!r} has continuous columns; "
                          f"expected one of {', '.join(DISTINCT_SETS)}")
     params = params or QSRParams()
-    rel = feature_set in _RELATIONAL
-    compass = feature_set not in _TURN_FREE
-    cur, before, has_prev, lead, ext = _frames(poses, moving, prev, block_size)
-    relations = _pair_relations(ext, block_size, params, compass)
-    sizes = group_sizes(params, rel, compass)
+    g = _groups(feature_set)
+    cur, before, has_prev, lead, ext, origin = _frames(poses, moving, prev, block_size, start, g.reld)
+    relations = _pair_relations(ext, block_size, params, g.compass, origin if g.side else None)
+    sizes = group_sizes(params, g.relations, g.compass, g.reld, g.contact)
     keys = np.empty(len(cur), dtype=np.int64)
     for s in range(0, len(cur), _CHUNK_FRAMES):
         e = min(s + _CHUNK_FRAMES, len(cur))
-        codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
-                                   block_size if rel else None)
-        codes = codes if compass else codes[1:]
+        codes = _chunk_codes((cur, before, has_prev), relations, origin, s, e, params, block_size, g)
         key = np.zeros(e - s, dtype=np.int64)
         for code, n in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
             key *= n + 1
@@ -301,10 +384,13 @@ def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRP
     return np.ascontiguousarray(rows.T), index.reshape(lead)
 
 
-def _frames(poses, moving, prev, block_size):
+def _frames(poses, moving, prev, block_size, start=None, from_start: bool = False):
     """Validated frames, the mover first: (cur (M, 2, 3), before (M, 2, 3), has_prev (M,) flattened, lead
-    shape, ext (..., T+1, 2, 3) = the frame before the first (or the first itself) + cur)."""
-    poses, mov, prev = _validate(poses, moving, prev)
+    shape, ext (..., T+1, 2, 3) = the frame before the first (or the first itself) + cur, origin).
+
+    ``origin`` (``from_start`` only, else None): (A's bearing from B at the take's first frame for
+    every frame of ``ext`` (..., T+1), the centre distance there, at least ``block_size``, (M,))."""
+    poses, mov, prev, start = _validate(poses, moving, prev, start)
     if not (np.isfinite(block_size) and block_size > 0):
         raise InputError(f"block_size: expected a positive size in metres, got {block_size!r}")
     cur = _mover_first(poses, mov)
@@ -315,16 +401,31 @@ def _frames(poses, moving, prev, block_size):
     if prev is None and cur.shape[-3]:
         has_prev[..., 0] = 0.0
     lead = cur.shape[:-2]
-    return cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1), lead, ext
+    origin = None
+    if from_start:
+        if start is None and prev is not None:
+            raise InputError("start: a continuation (prev) of a take measured from its start needs that start")
+        s0 = ext[..., 0, :, :] if start is None else _mover_first(start, mov)
+        off = s0[..., 0, :2] - s0[..., 1, :2]
+        bearing = np.arctan2(off[..., 1], off[..., 0])
+        dist = np.maximum(np.hypot(off[..., 0], off[..., 1]), block_size)
+        origin = (np.broadcast_to(bearing[..., None], ext.shape[:-2]),
+                  np.broadcast_to(dist[..., None], lead).reshape(-1))
+    return cur.reshape(-1, 2, 3), before.reshape(-1, 2, 3), has_prev.reshape(-1), lead, ext, origin
 
 
-def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams, compass: bool = True) -> np.ndarray:
+def _pair_relations(ext: np.ndarray, block_size: float, params: QSRParams, compass: bool = True,
+                    origin: tuple | None = None) -> np.ndarray:
     """:func:`_relations` of every frame and of its previous frame, flattened: int8 (2 [this, previous], 2, M).
 
     ``compass=False``: both in the sectors of B's faces *in this frame* (B's yaw is known modulo
     90 degrees, so one frame's sectors can sit two off the previous frame's; measured in the same
-    ones, the change between the frames is A's alone)."""
+    ones, the change between the frames is A's alone). ``origin`` (:func:`_frames`): the sectors
+    turned by A's bearing at the take's start, fixed along the take."""
     m = ext[..., 1:, 0, 0].size  # the frames after the first of ext
+    if origin is not None:
+        rel = _relations(ext, block_size, params, origin[0])
+        return np.stack([rel[..., 1:].reshape(2, m), rel[..., :-1].reshape(2, m)])
     if not compass:
         faces = ext[..., 1:, 1, 2]
         this = _relations(ext[..., 1:, :, :], block_size, params, faces)

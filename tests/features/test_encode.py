@@ -17,6 +17,7 @@ from lfo.features import (
     qualitative_names,
     quantitative,
 )
+from lfo.features.encode import DISTINCT_SETS
 from lfo.features.qsr import relations
 from lfo.utils.errors import InputError
 
@@ -56,7 +57,7 @@ def test_prev_continuation_equals_the_whole_sequence_exactly(feature_set, cut):
     poses = random_walks(1, 40, seed=cut)[0]
     a, b = poses[:cut], poses[cut:]
     full = extract(poses, 1, feature_set=feature_set)
-    tail = extract(b, 1, feature_set=feature_set, prev=a[-1])
+    tail = extract(b, 1, feature_set=feature_set, prev=a[-1], start=a[0])  # start: the sets measured from it
     np.testing.assert_array_equal(full[cut:], tail)
     head = extract(a, 1, feature_set=feature_set)
     np.testing.assert_array_equal(full[:cut], head)
@@ -229,7 +230,8 @@ def test_distinct_rows_refuse_the_sets_with_continuous_columns():
         with pytest.raises(InputError) as err:
             extract_distinct(np.zeros((3, 2, 3)), 0, feature_set=feature_set)
         assert err.value.message == (f"extract_distinct: feature set {feature_set!r} has continuous columns; "
-                                     "expected one of qual, qual_rel, qual_inv")
+                                     f"expected one of {', '.join(DISTINCT_SETS)}")
+    assert set(DISTINCT_SETS) == set(FEATURE_SETS) - {"quant", "both"}
 
 
 def test_extract_demos_passes_the_set_the_thresholds_and_the_speed():
