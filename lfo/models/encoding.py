@@ -55,17 +55,22 @@ class FeatureEncoder:
     def dim(self) -> int:
         return len(self.names)
 
-    def raw(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None) -> np.ndarray:
-        """Unnormalised features (..., T, D) from lfo.features."""
+    def raw(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None,
+            start: np.ndarray | None = None) -> np.ndarray:
+        """Unnormalised features (..., T, D) from lfo.features (``start``: the take's first frame,
+        for a continuation of a set measured from it)."""
         from lfo import features
 
-        return features.extract(poses, moving, block_size=self.block_size, feature_set=self.feature_set, params=self._qp, prev=prev)
+        return features.extract(poses, moving, block_size=self.block_size, feature_set=self.feature_set,
+                                params=self._qp, prev=prev, start=start)
 
-    def encode(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None) -> np.ndarray:
+    def encode(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None,
+               start: np.ndarray | None = None) -> np.ndarray:
         """Normalised features (..., T, D) float32, clipped to +-CLIP; non-finite values become 0."""
-        return self.normalise(self.raw(poses, moving, prev))
+        return self.normalise(self.raw(poses, moving, prev, start))
 
-    def encode_distinct(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None):
+    def encode_distinct(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None,
+                        start: np.ndarray | None = None):
         """(distinct normalised rows (U, D), every frame's row (..., T)) with ``rows[index] == encode(...)``,
         for the qualitative set (one-hot rows repeat); None for sets with continuous columns."""
         from lfo import features
@@ -74,7 +79,7 @@ class FeatureEncoder:
             return None
 
         rows, index = features.extract_distinct(poses, moving, block_size=self.block_size, params=self._qp, prev=prev,
-                                                feature_set=self.feature_set)
+                                                feature_set=self.feature_set, start=start)
         return self.normalise(rows), index
 
     def normalise(self, raw: np.ndarray) -> np.ndarray:

@@ -253,7 +253,8 @@ class ProgressState:
     """LSTM state after a prefix, for ``n`` trajectories at once (``n`` = 1 after ``begin``).
 
     ``h``/``c``: (layers, n, hidden), or (layers, n, k * hidden) for an ensemble of k; ``last``: (n, 2, 3) the last pose frame (the ``prev`` of a
-    continuation's features); ``progress``: (n,) the value at that frame; ``frames``: (n,) frames seen.
+    continuation's features); ``progress``: (n,) the value at that frame; ``frames``: (n,) frames seen;
+    ``start``: (n, 2, 3) the first frame of each prefix (features measured from the take's start).
     """
 
     h: torch.Tensor
@@ -263,6 +264,7 @@ class ProgressState:
     progress: np.ndarray
     frames: np.ndarray
     sweep: torch.Tensor | None = None  # (n,) sectors swept so far, for nets that sum them
+    start: np.ndarray | None = None
 
     @classmethod
     def gather(cls, states: list["ProgressState"], which: np.ndarray) -> "ProgressState":
@@ -276,7 +278,8 @@ class ProgressState:
         return cls(torch.cat([s.h for s in states], 1)[:, t], torch.cat([s.c for s in states], 1)[:, t],
                    np.concatenate([s.last for s in states])[idx], states[0].moving,
                    np.concatenate([s.progress for s in states])[idx],
-                   np.concatenate([np.broadcast_to(s.frames, (len(s),)) for s in states])[idx], sweep)
+                   np.concatenate([np.broadcast_to(s.frames, (len(s),)) for s in states])[idx], sweep,
+                   None if states[0].start is None else np.concatenate([s.start for s in states])[idx])
 
     def __len__(self) -> int:
         return int(self.h.shape[1])
@@ -376,7 +379,7 @@ class ProgressModel:
         _check_moving(moving)
         p, hc = self._run(self.encoder.encode(arr, moving))
         return ProgressState(hc[0], hc[1], arr[:, -1].copy(), moving, p[:, -1].astype(float),
-                             np.full(len(arr), arr.shape[1]), *hc[2:])
+                             np.full(len(arr), arr.shape[1]), *hc[2:], start=arr[:, 0].copy())
 
     def extend(self, state: ProgressState, segs: np.ndarray, at: np.ndarray | None = None,
                lengths: np.ndarray | None = None) -> tuple[np.ndarray, ProgressState]:
@@ -399,6 +402,7 @@ class ProgressModel:
         if len(state) not in (1, n):
             raise InputError(f"extend: state holds {len(state)} prefixes, segs {n} continuations")
         prev = np.broadcast_to(state.last, (n, 2, 3)) if len(state) == 1 else state.last
+        start = None if state.start is None else np.ascontiguousarray(np.broadcast_to(state.start, (n, 2, 3)))
         hc = state.recurrent
         if len(state) == 1 and n > 1:
             hc = (hc[0].expand(-1, n, -1).contiguous(), hc[1].expand(-1, n, -1).contiguous(),
@@ -410,18 +414,18 @@ class ProgressModel:
         prev = np.ascontiguousarray(prev)
         table = None
         if own is None and n * segs.shape[1] >= table_lstm.MIN_FRAMES:  # the agents' batches: see table_lstm
-            table = self.encoder.encode_distinct(segs, state.moving, prev=prev)
+            table = self.encoder.encode_distinct(segs, state.moving, prev=prev, start=start)
         if table is not None:
             p, hc2 = self._run_rows(*table, hc, last_only=at is None)
         else:
-            feats = self.encoder.encode(segs, state.moving, prev=prev)
+            feats = self.encoder.encode(segs, state.moving, prev=prev, start=start)
             p, hc2 = self._run(feats, hc, last_only=at is None, lengths=None if own is None else own + 1)
         end = p[:, -1].astype(float)
         read = end if at is None else p[np.arange(n), at].astype(float)
         last = segs[:, -1] if own is None else segs[np.arange(n), own]
         seen = segs.shape[1] if own is None else own + 1
         return read, ProgressState(hc2[0], hc2[1], last.copy(), state.moving, end,
-                                   np.broadcast_to(state.frames, (n,)) + seen, *hc2[2:])
+                                   np.broadcast_to(state.frames, (n,)) + seen, *hc2[2:], start=start)
 
     # ------------------------------------------------------------ persistence
     def to_config(self) -> dict:

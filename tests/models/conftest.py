@@ -45,6 +45,16 @@ def tiny_sweep_progress(demos):
 
 
 @pytest.fixture(scope="session")
+def tiny_start_progress(demos):
+    """A tiny progress model on the features measured from the take's start (``qual_start``), with the sweep."""
+    from lfo.models.progress import train_progress
+
+    model, _ = train_progress(demos, "around", "qual_start", {**TINY, "sweep": True}, TINY_TRAIN,
+                              TINY_DATA, seed=0, progress_bar=False)
+    return model
+
+
+@pytest.fixture(scope="session")
 def tiny_ensemble_progress(demos):
     """A tiny progress model of 3 members (``ensemble``), with the sweep input."""
     from lfo.models.progress import train_progress

@@ -27,7 +27,8 @@ def test_score_poses_batched_equals_one_by_one(tiny_progress, demos):
     assert np.allclose(both[1], tiny_progress.score_poses(batch[1], 0), atol=1e-5)
 
 
-@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
+                                   "tiny_start_progress"])
 def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
     tiny_progress = request.getfixturevalue(which)
     d = make_demo("around", np.random.default_rng(11), moving=1)
@@ -48,7 +49,8 @@ def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
     assert end3[3] == pytest.approx(end2[0], abs=1e-5)
 
 
-@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
+                                   "tiny_start_progress"])
 def test_extend_reads_progress_at_chosen_frames_and_own_lengths(which, request):
     """``at`` reads each continuation at its own frame; ``lengths`` ends each at its own last frame."""
     model = request.getfixturevalue(which)
@@ -78,18 +80,22 @@ def test_extend_reads_progress_at_chosen_frames_and_own_lengths(which, request):
         model.extend(state, segs, at=lengths - 1, lengths=lengths)
 
 
-def test_gathered_states_continue_each_prefix(tiny_ensemble_progress):
-    """States of several prefixes laid end to end extend as each would on its own."""
-    model = tiny_ensemble_progress
+@pytest.mark.parametrize("which", ["tiny_ensemble_progress", "tiny_start_progress"])
+def test_gathered_states_continue_each_prefix(which, request):
+    """States of several prefixes (here with different first frames) laid end to end extend as each
+    would on its own, and as the whole sequence scores."""
+    model = request.getfixturevalue(which)
     d = make_demo("around", np.random.default_rng(13), moving=1)
-    a, b = model.begin(d.frames[:30], 1), model.begin(d.frames[:45], 1)
+    a, b = model.begin(d.frames[10:30], 1), model.begin(d.frames[:45], 1)
     segs = np.stack([d.frames[45:60]] * 3)
     both = type(a).gather([a, b], np.array([1, 0, 1]))
-    assert len(both) == 3 and both.frames.tolist() == [45, 30, 45]
+    assert len(both) == 3 and both.frames.tolist() == [45, 20, 45]
     got, _ = model.extend(both, segs)
     alone_a, _ = model.extend(a, segs[:1])
     alone_b, _ = model.extend(b, segs[:1])
     assert np.allclose(got, [alone_b[0], alone_a[0], alone_b[0]], atol=1e-5)
+    whole_a = model.score_poses(np.concatenate([d.frames[10:30], segs[0]]), 1)
+    assert alone_a[0] == pytest.approx(whole_a[-1], abs=1e-5)
 
 
 def test_dense_and_sparse_steps_score_alike(tiny_progress):
@@ -101,7 +107,28 @@ def test_dense_and_sparse_steps_score_alike(tiny_progress):
     assert np.allclose(tiny_progress.progress([performed])[0], tiny_progress.progress([captured])[0])
 
 
-@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress"])
+def test_a_model_measured_from_the_start_scores_a_turned_take_as_the_take(tiny_start_progress, tiny_progress,
+                                                                         demos):
+    """``qual_start`` rows do not change when the scene is turned and shifted, so neither does the
+    progress, whole or continued from a prefix (the agents' path); the compass set's does change."""
+    from lfo.models.datasets import rigid_transform
+
+    moved_compass = 0
+    for d in demos[:4]:
+        p = d.poses()
+        q = rigid_transform(p, 2.1, np.array([0.05, -0.08]), False, p[0, 1 - d.moving, :2])
+        whole = tiny_start_progress.score_poses(p, d.moving)
+        assert np.array_equal(tiny_start_progress.score_poses(q, d.moving), whole)
+        k = len(q) // 2
+        got, _ = tiny_start_progress.extend(tiny_start_progress.begin(q[:k], d.moving), q[None, k:])
+        assert got[0] == pytest.approx(whole[-1], abs=1e-5)
+        compass = tiny_progress.score_poses(p, d.moving)
+        moved_compass += not np.allclose(tiny_progress.score_poses(q, d.moving), compass)
+    assert moved_compass > 0
+
+
+@pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
+                                   "tiny_start_progress"])
 def test_save_load_round_trip_gives_the_same_scores(which, demos, tmp_path, request):
     tiny_progress = request.getfixturevalue(which)
     tiny_progress.save(tmp_path / "m")
