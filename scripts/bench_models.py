@@ -43,7 +43,8 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--action", default="around")
     ap.add_argument("--data", default=None)
     ap.add_argument("--no-train", action="store_true")
-    ap.add_argument("--features", default=None, help="feature set; default: tasks/train.yaml's (the deployed models')")
+    ap.add_argument("--features", default=None,
+                    help="feature set; default: the action's in tasks/train.yaml (the deployed model's)")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from omegaconf import OmegaConf
@@ -55,7 +56,9 @@ def main(argv: list[str]) -> dict:
     train_cfg = compose_config("train", ["task=around"])
     cfg = OmegaConf.to_object(train_cfg.model)
     if args.features is None:
-        args.features = str(train_cfg.features)
+        from lfo.pipeline.stages.models import features_of
+
+        args.features = features_of(cfg, args.action, str(train_cfg.features))
     hyper, train_cfg, data_cfg = cfg.network, cfg.training, cfg.augmentation
     demos, source = _demos(args.data)
     out: dict = {"threads": args.threads, "data": source, "load_average": os.getloadavg()}
@@ -78,10 +81,11 @@ def main(argv: list[str]) -> dict:
     segs = last + np.cumsum(steps, axis=1)
     state = model.begin(prefix, demo.moving)
     prev = np.broadcast_to(last, (1000, 2, 3)).copy()
+    start = np.broadcast_to(prefix[0], (1000, 2, 3)).copy()  # the take's first frame, for the sets measured from it
     h = state.h.expand(-1, 1000, -1).contiguous()
     c = state.c.expand(-1, 1000, -1).contiguous()
     rest = tuple(s.expand(1000).contiguous() for s in state.recurrent[2:])  # the swept bearing, if the net sums it
-    table = model.encoder.encode_distinct(segs, demo.moving, prev=prev)  # None for sets with continuous columns
+    table = model.encoder.encode_distinct(segs, demo.moving, prev=prev, start=start)  # None: continuous columns
     times, feature_times, lstm_times, dense_times = [], [], [], []
     for _ in range(args.reps):  # interleaved, so that a slow spell of the shared machine hits every figure alike
         t0 = time.perf_counter()
@@ -89,13 +93,13 @@ def main(argv: list[str]) -> dict:
         times.append(time.perf_counter() - t0)
         if table is not None:
             t0 = time.perf_counter()
-            model.encoder.encode_distinct(segs, demo.moving, prev=prev)
+            model.encoder.encode_distinct(segs, demo.moving, prev=prev, start=start)
             feature_times.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             model._run_rows(*table, (h, c, *rest), last_only=True)
             lstm_times.append(time.perf_counter() - t0)
         t0 = time.perf_counter()  # what extend did before the gate table: every frame's row, nn.LSTM
-        model._run(model.encoder.encode(segs, demo.moving, prev=prev), (h, c, *rest), last_only=True)
+        model._run(model.encoder.encode(segs, demo.moving, prev=prev, start=start), (h, c, *rest), last_only=True)
         dense_times.append(time.perf_counter() - t0)
 
     def ms(values):

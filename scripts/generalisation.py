@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """The generalisation protocol on the real captures: one table, in-performer to synthetic-style.
 
-``python scripts/generalisation.py [--features qual] [--seeds 0,1] [--jobs 2] [--out DIR] [key=value ...]``
+``python scripts/generalisation.py [--features SET] [--seeds 0,1] [--jobs 2] [--out DIR] [key=value ...]``
 
 For each split seed it runs the models stage (:func:`lfo.pipeline.stages.models.run_models_stage`)
 with ``all_actions`` on ``../shared/data/ecat`` (five progress models and the classifier, 25 % of
@@ -85,7 +85,7 @@ def agents_check(out: Path, seed: int, n: int) -> dict:
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--data", default=str(REPO.parent / "shared" / "data" / "ecat"))
-    ap.add_argument("--features", default="qual")
+    ap.add_argument("--features", default=None, help="the run's feature set (default: lfo.train's)")
     ap.add_argument("--seeds", default="0,1")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="generalisation_out")
@@ -95,6 +95,10 @@ def main(argv: list[str]) -> int:
     from lfo.evaluate import generalisation as gen
     from lfo.utils import atomic
 
+    if args.features is None:
+        from lfo.pipeline.commands import compose_config
+
+        args.features = compose_config("train", ["task=around", *args.overrides]).features
     seeds = [int(s) for s in args.seeds.split(",")]
     jobs = [(args.data, args.features, args.overrides, s, args.out) for s in seeds]
     with ProcessPoolExecutor(max(1, min(args.jobs, len(jobs)))) as pool:
@@ -105,7 +109,8 @@ def main(argv: list[str]) -> int:
         merged[name] = gen.merge(rows) if all(isinstance(r, dict) for r in rows) else rows[0]
     held = {a: [r["progress"][a]["spearman_median"] for r in results] for a in results[0]["progress"]}
     md = (f"# Generalisation protocol: features {args.features}, seeds {args.seeds}"
-          f"{' ' + ' '.join(args.overrides) if args.overrides else ''}\n\n" + gen.table(merged)
+          f"{' ' + ' '.join(args.overrides) if args.overrides else ''}\n\nProgress models' feature sets: "
+          + ", ".join(f"{a} {p['feature_set']}" for a, p in results[0]["progress"].items()) + "\n\n" + gen.table(merged)
           + "\nIn-performer median rho: " + ", ".join(f"{a} {sum(v) / len(v):.2f}" for a, v in held.items()) + "\n")
     out = Path(args.out)
     atomic.write_json(out / "generalisation.json", {"features": args.features, "seeds": seeds,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Dict, Mapping, Optional
 
 from lfo.utils.config import section
 from lfo.utils.errors import InputError
@@ -132,8 +132,13 @@ class ModelConfig:
     #: closer's final >= 0.8 on the 15-class "to" takes 0.19 -> 0.89; next to's on the scripted
     #: styles 0.60 -> 0.79 once the closer reach copies ending beside B stopped being its negatives
     clean_negatives: list = field(default_factory=lambda: ["closer", "next_to"])
-    #: an action's progress model on another feature set than the run's (``features=``): {action: set}
-    features: dict = field(default_factory=dict)
+    #: each action's progress model on its own feature set (null: the run's, ``features=``), chosen on the
+    #: generalisation protocol over split seeds 0-3 (docs/models-results.md): closer keeps the table's
+    #: compass without the start-relative distance (``qual``: cross-session 0.89, with ``reld`` 0.74);
+    #: away without the yaw (``qual_reld``: the recordings 0.79 -> 0.82, the styles 0.76 -> 0.80); past
+    #: reads the scene turned to its start (``qual_start``: the recordings 0.68 -> 0.80)
+    features: Dict[str, Optional[str]] = field(default_factory=lambda: {
+        "closer": "qual", "away": "qual_reld", "next_to": None, "past": "qual_start", "around": None})
     test_fraction: float = 0.25  # held-out demonstrations per action (split by demonstration)
     val_fraction: float = 0.1  # of the rest, held back for the validation curve (logged, not trained on)
     all_actions: bool = False  # also train the other four progress models (full mean-final-progress matrix)

@@ -254,7 +254,10 @@ class TuneConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     #: null = the embedded synthetic default set (what lfo.train uses); rendered; or ECAT sessions
     data: Optional[str] = None
-    features: str = "qual"  # qual | quant | both | qual_rel | qual_inv
+    #: the classifier's and, where model.features leaves it null, the progress models' set (lfo.features.FEATURE_SETS:
+    #: qual | quant | both | qual_rel | qual_inv | qual_reld | qual_reld_orient | qual_start | qual_start_rel;
+    #: docs/features.md); qual_reld_orient: the classifier's best on the 15-class recordings (docs/models.md)
+    features: str = "qual_reld_orient"
     trials: int = 16  # configurations tried (the first is the base config when baseline=true)
     seeds: List[int] = field(default_factory=lambda: [0, 1, 2])  # the protocol's split seeds: one Tune iteration each
     #: the searched settings (lfo.pipeline.tune.SPACE; its ranges are there): a subset narrows the search

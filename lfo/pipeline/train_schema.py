@@ -34,7 +34,10 @@ class TrainConfig:
     events: EventsConfig = field(default_factory=EventsConfig)  # the events pipeline (tasks/events/)
     #: null = the embedded synthetic default set; rendered = its MuJoCo RGB-D version; or ECAT sessions
     data: Optional[str] = None
-    features: str = "qual"  # qual | quant | both | qual_rel | qual_inv (qual measured best on the real captures: docs/models.md)
+    #: the classifier's and, where model.features leaves it null, the progress models' set (lfo.features.FEATURE_SETS:
+    #: qual | quant | both | qual_rel | qual_inv | qual_reld | qual_reld_orient | qual_start | qual_start_rel;
+    #: docs/features.md); qual_reld_orient: the classifier's best on the 15-class recordings (docs/models.md)
+    features: str = "qual_reld_orient"
     seed: int = 0
     threads: int = 1  # torch CPU threads (0 = torch's default); small nets run fastest on one
     stage: str = "all"  # models | agents | all

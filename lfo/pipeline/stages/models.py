@@ -67,7 +67,8 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     Args:
         demos: captured demonstrations of (ideally) all five actions, with their spans.
         action: the task's action (aliases accepted).
-        feature_set: ``qual``, ``quant`` or ``both``.
+        feature_set: the classifier's set, and each progress model's where ``model.features`` leaves
+            it null (:data:`lfo.features.FEATURE_SETS`).
         cfg_model: the model settings (:class:`lfo.models.config.ModelConfig`, or a nested mapping
             of overrides of its defaults).
         out_dir: the artifacts folder (``artifacts/<action>/``).
@@ -126,7 +127,9 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     gcfg = section(GeneralisationConfig, generalisation, "generalisation")
     rows = generalisation_rows(models, clf, train, test, feature_set, cfg, gcfg, seed, data_path, progress_bar)
     metrics["generalisation"] = rows
-    atomic.write_text(out_dir / "generalisation.md", generalisation_markdown(rows, action, feature_set))
+    sets = ", ".join(f"{a} {m['feature_set']}" for a, m in metrics["progress"].items())
+    atomic.write_text(out_dir / "generalisation.md",
+                      generalisation_markdown(rows, action, f"classifier {feature_set}; {sets}"))
     ratings = beside_data(gcfg.ratings, data_path, "human_grades/ratings.json", "generalisation.ratings")
     if ratings is not None:
         from lfo.core.ratings import load_ratings
@@ -143,11 +146,12 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
 
 
 def features_of(cfg: ModelConfig, action: str, feature_set: str) -> str:
-    """The feature set of ``action``'s progress model: ``model.features[action]``, else the run's."""
+    """The feature set of ``action``'s progress model: ``model.features[action]`` unless null, else the run's."""
     from lfo.features.encode import check_set
 
     chosen = {parse_action(a): v for a, v in (cfg.features or {}).items()}
-    return check_set(str(chosen.get(action, feature_set)))
+    own = chosen.get(action)
+    return check_set(str(feature_set if own is None else own))
 
 
 def with_reach(train: list[Demonstration], cfg: ModelConfig, seed: int) -> list[Demonstration]:
