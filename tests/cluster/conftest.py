@@ -8,6 +8,7 @@ one GPU: a task that asks for it renders with EGL (Mesa's software EGL on a mach
 from __future__ import annotations
 
 import os
+import secrets
 import socket
 import subprocess
 import sys
@@ -33,17 +34,28 @@ def _ray(*args: str) -> None:
 
 
 @pytest.fixture(scope="session")
-def ray_cluster():
-    """``HOST:PORT`` of a two-node cluster on this machine (started once, stopped at the end)."""
+def ray_cluster(tmp_path_factory):
+    """``HOST:PORT`` of a two-node cluster on this machine (started once, stopped at the end).
+
+    Ray 2.61's ``ray start`` wants token authentication, and on a machine without a token
+    (``~/.ray/auth_token``) the head refuses to start. The nodes and every client, the tests'
+    subprocesses included, read one token from a file of this session's own
+    (``RAY_AUTH_TOKEN_PATH``), as docs/cluster.md tells users to share one; ``~/.ray`` is not touched.
+    """
+    token = tmp_path_factory.mktemp("ray-auth") / "auth_token"
+    token.write_text(secrets.token_hex(32))
+    token.chmod(0o600)
     port = _free_port()
     temp = tempfile.mkdtemp(prefix="/tmp/lfo-ray-")  # short: Ray's socket paths must fit in 107 bytes
-    _ray("start", "--head", f"--port={port}", "--include-dashboard=false", f"--temp-dir={temp}", *NODE)
-    try:
-        _ray("start", f"--address=127.0.0.1:{port}", "--num-gpus=1", *NODE)
-        yield f"127.0.0.1:{port}"
-    finally:
-        subprocess.run([str(RAY), "stop", "--force"], capture_output=True, timeout=120)
-
+    with pytest.MonkeyPatch.context() as env:  # the token for this session's processes, put back after
+        env.setenv("RAY_AUTH_MODE", "token")
+        env.setenv("RAY_AUTH_TOKEN_PATH", str(token))
+        try:
+            _ray("start", "--head", f"--port={port}", "--include-dashboard=false", f"--temp-dir={temp}", *NODE)
+            _ray("start", f"--address=127.0.0.1:{port}", "--num-gpus=1", *NODE)
+            yield f"127.0.0.1:{port}"
+        finally:
+            subprocess.run([str(RAY), "stop", "--force"], capture_output=True, timeout=120)
 
 @pytest.fixture(scope="session")
 def sweep_data(tmp_path_factory) -> Path:
