@@ -73,6 +73,17 @@ def test_classify_gives_an_action_and_probabilities_per_trajectory(workdir):
     assert len(out["predictions"]) == 3
     for p in out["predictions"]:
         assert p["action"] in out["classes"] and sum(p["probabilities"].values()) == pytest.approx(1, abs=1e-4)
+    # the rule gate (the default): no probability on an action the trajectory's rule grades 0
+    from lfo.core.actions import ACTIONS
+    from lfo.core.demonstration import load_trajectories
+    from lfo.evaluate.rule_gate import grades_by_action
+
+    assert out["rule_gate"] is True
+    grades = grades_by_action(load_trajectories(workdir / "trajs.json"))
+    for p, row in zip(out["predictions"], grades):
+        if row.any():
+            assert all(p["probabilities"][a] == 0 for a, g in zip(ACTIONS, row) if g == 0)
+    assert (grades == 0).any() and grades.any(1).all(), "the file holds takes the gate acts on"
 
 
 @pytest.mark.parametrize("args, message", [

@@ -25,6 +25,7 @@ import numpy as np
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import Demonstration
 from lfo.evaluate.metrics import auc, voc
+from lfo.evaluate.rule_gate import gated
 from lfo.evaluate.rules import evaluate
 
 #: The rows of the table, in order.
@@ -57,7 +58,8 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
                                   "auc_other_rule": None if rule_value != rule_value else float(rule_value),
                                   "voc_median": float(np.median(vocs)) if vocs else None}
     if classifier is not None and demos:
-        proba = classifier.predict_proba(demos)
+        raw = classifier.predict_proba(demos)
+        proba = gated(classifier, demos, raw)
         pred = [classifier.classes[int(k)] for k in proba.argmax(1)]
         wrong = defaultdict(int)
         for d, p in zip(demos, pred):
@@ -66,6 +68,8 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
         consistent = [p == d.action or (p in ACTIONS and evaluate(d, p) >= 1.0) for d, p in zip(demos, pred)]
         out["classifier"] = {"n": len(demos), "accuracy": float(np.mean([p == d.action for d, p in zip(demos, pred)])),
                              "rule_consistent": float(np.mean(consistent)),
+                             "ungated": float(np.mean([classifier.classes[int(k)] == d.action
+                                                       for d, k in zip(demos, raw.argmax(1))])),
                              "errors": dict(sorted(wrong.items(), key=lambda kv: -kv[1]))}
     return out
 
@@ -92,6 +96,7 @@ def merge(rows: list[dict]) -> dict:
                 errors[k] += v
         out["classifier"] = {"n": n, "accuracy": sum(c["accuracy"] * c["n"] for c in clf) / n,
                              "rule_consistent": sum(c.get("rule_consistent", c["accuracy"]) * c["n"] for c in clf) / n,
+                             "ungated": sum(c.get("ungated", c["accuracy"]) * c["n"] for c in clf) / n,
                              "errors": dict(sorted(errors.items(), key=lambda kv: -kv[1]))}
     return out
 
@@ -120,7 +125,7 @@ def table(rows: dict[str, dict | str]) -> str:
     classifier's accuracy; a string in place of a row's figures says why the set is missing.
     A ``*`` marks a figure under its target (:data:`TARGETS`)."""
     actions = [a for a in ACTIONS if any(isinstance(r, dict) and a in r["actions"] for r in rows.values())]
-    head = "| set | takes | " + " | ".join(f"{a}: final ≥ 0.8 / AUC" for a in actions) + " | classifier: named / rule-consistent |"
+    head = "| set | takes | " + " | ".join(f"{a}: final ≥ 0.8 / AUC" for a in actions) + " | classifier: named / rule-consistent [ungated] |"
     lines = [head, "|---|---|" + "---|" * (len(actions) + 1)]
     for name in SETS:
         if name not in rows:
@@ -138,8 +143,10 @@ def table(rows: dict[str, dict | str]) -> str:
                          f"{_cell(f['final_ge_0.8'], TARGETS['final_ge_0.8'])} / {_cell(f['auc_other'], TARGETS['auc_other'])}"
                          f"{beside} ({f['n_own']})")
         c = r["classifier"]
+        ungated = c.get("ungated") if c else None
+        raw = f" [{ungated:.2f}]" if ungated is not None and abs(ungated - c["accuracy"]) >= 0.005 else ""
         clf = "—" if not c else (f"{_cell(c['accuracy'], TARGETS['classifier'])} / "
-                                 f"{c.get('rule_consistent', c['accuracy']):.2f} ({c['n']})")
+                                 f"{c.get('rule_consistent', c['accuracy']):.2f}{raw} ({c['n']})")
         lines.append(f"| {name} | {r['n']} | " + " | ".join(cells) + f" | {clf} |")
     lines.append("")
     lines.append("Per action: the share of its own takes ending at progress >= 0.8, and the ROC AUC of its own takes "
@@ -149,5 +156,6 @@ def table(rows: dict[str, dict | str]) -> str:
                  f"(final >= {TARGETS['final_ge_0.8']}, AUC >= {TARGETS['auc_other']}, classifier >= {TARGETS['classifier']}). "
                  "Classifier: the share of takes it names by their label, and the share where it names the label or "
                  "an action the take performs by that action's rule (a push *to* a cube that ends against it, "
-                 "aligned, is also \"next to\").")
+                 "aligned, is also \"next to\"); in square brackets, where it differs, the share named without the "
+                 "rule gate (lfo.evaluate.rule_gate: no action its rule grades 0).")
     return "\n".join(lines) + "\n"

@@ -41,8 +41,9 @@ from lfo.utils.errors import InputError
 
 FORMAT = "lfo.classifier/1"
 #: What a model.json's ``hyper`` lacking a key means (written before the key existed: one net,
-#: no pooling, no smoothing). The settings to train with are :class:`lfo.models.config.ClassifierConfig`.
-FILE_DEFAULTS = {"hidden": 32, "layers": 1, "pool": "none", "ensemble": 1, "label_smoothing": 0.0}
+#: no pooling, no smoothing, no rule gate). The settings to train with are :class:`lfo.models.config.ClassifierConfig`.
+FILE_DEFAULTS = {"hidden": 32, "layers": 1, "pool": "none", "ensemble": 1, "label_smoothing": 0.0,
+                 "rule_gate": False}
 
 
 class ClassifierNet(nn.Module):
@@ -106,7 +107,9 @@ def make_classifier_loss(label_smoothing: float = 0.0):
 
 
 class ActionClassifier:
-    """A trained classifier; ``predict_proba(demos) -> (N, 6)`` over ``CLASSES``."""
+    """A trained classifier; ``predict_proba(demos) -> (N, 6)`` over ``CLASSES``: the network's own
+    probabilities. Where ``hyper["rule_gate"]`` is set, readers take them through
+    :func:`lfo.evaluate.rule_gate.posterior` (the rules live above the models)."""
 
     def __init__(self, net: nn.Module, encoder: FeatureEncoder, version: str = "v1", speed: float = DEFAULT_SPEED,
                  hyper: dict | None = None, info: dict | None = None):
@@ -133,7 +136,7 @@ class ActionClassifier:
         return out
 
     def predict(self, demos: list[Demonstration]) -> list[str]:
-        """The most probable class name per demonstration."""
+        """The most probable class name per demonstration, by the network alone (ungated)."""
         return [CLASSES[k] for k in self.predict_proba(demos).argmax(1)]
 
     def to_config(self) -> dict:
@@ -183,7 +186,7 @@ def train_classifier(demos: list[Demonstration], feature_set: str = "both",
     clf = section(ClassifierConfig, hyper, "classifier")
     data_cfg = section(AugmentationConfig, data_cfg, "augmentation")
     hyper = {"hidden": int(clf.hidden), "layers": int(clf.layers), "pool": str(clf.pool), "ensemble": int(clf.ensemble),
-             "label_smoothing": float(clf.label_smoothing)}
+             "label_smoothing": float(clf.label_smoothing), "rule_gate": bool(clf.rule_gate)}
     enc = FeatureEncoder(feature_set, params)
     loss = make_classifier_loss(hyper["label_smoothing"])
     members, hist = [], {}

@@ -115,6 +115,9 @@ class ClassifierConfig:
     pool: str = "max"  # the head also sees the running max of the LSTM outputs (causal): none | max
     label_smoothing: float = 0.1  # cross-entropy label smoothing
     ensemble: int = 3  # networks trained apart (own seed, validation split, sequences), probabilities averaged
+    #: name no action its rule grades 0 (lfo.evaluate.rule_gate; recorded in model.json, applied where the
+    #: classifier is read): the 15-class recordings 0.71 -> 0.74, the scripted styles 0.90 -> 0.96 (docs/models.md)
+    rule_gate: bool = True
 
 
 @dataclass
