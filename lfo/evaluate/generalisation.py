@@ -51,8 +51,11 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
         value = auc(f_own, f_other)
         performs = np.array([evaluate(d, action) >= 1.0 for d in other], bool)
         rule_value = auc(f_own, f_other[~performs]) if (~performs).any() else float("nan")
+        graded_1 = np.array([evaluate(d, action) >= 1.0 for d in own], bool)
         out["actions"][action] = {"n_own": len(own), "n_other": len(other),
                                   "final_ge_0.8": float(np.mean(f_own >= 0.8)),
+                                  "n_own_rule_1": int(graded_1.sum()),
+                                  "final_ge_0.8_rule_1": float(np.mean(f_own[graded_1] >= 0.8)) if graded_1.any() else None,
                                   "auc_other": None if value != value else float(value),
                                   "n_other_performing": int(performs.sum()),
                                   "auc_other_rule": None if rule_value != rule_value else float(rule_value),
@@ -83,6 +86,8 @@ def merge(rows: list[dict]) -> dict:
         n = sum(p["n_own"] for p in parts)
         out["actions"][a] = {"n_own": n, "n_other": sum(p["n_other"] for p in parts),
                              "final_ge_0.8": sum(p["final_ge_0.8"] * p["n_own"] for p in parts) / n,
+                             "n_own_rule_1": sum(p.get("n_own_rule_1", 0) for p in parts),
+                             "final_ge_0.8_rule_1": _weighted(parts, "final_ge_0.8_rule_1", "n_own_rule_1"),
                              "auc_other": _weighted(parts, "auc_other"),
                              "n_other_performing": sum(p.get("n_other_performing", 0) for p in parts),
                              "auc_other_rule": _weighted(parts, "auc_other_rule"),
@@ -101,9 +106,9 @@ def merge(rows: list[dict]) -> dict:
     return out
 
 
-def _weighted(parts: list[dict], key: str) -> float | None:
-    """The mean of ``key`` over the parts that have it, weighted by their own takes."""
-    values = [(p[key], p["n_own"]) for p in parts if p.get(key) is not None]
+def _weighted(parts: list[dict], key: str, count: str = "n_own") -> float | None:
+    """The mean of ``key`` over the parts that have it, weighted by their ``count`` (their own takes)."""
+    values = [(p[key], p[count]) for p in parts if p.get(key) is not None]
     return sum(v * w for v, w in values) / sum(w for _, w in values) if values else None
 
 
@@ -158,4 +163,23 @@ def table(rows: dict[str, dict | str]) -> str:
                  "an action the take performs by that action's rule (a push *to* a cube that ends against it, "
                  "aligned, is also \"next to\"); in square brackets, where it differs, the share named without the "
                  "rule gate (lfo.evaluate.rule_gate: no action its rule grades 0).")
+    rule_1 = _rule_1_lines(rows, actions)
+    if rule_1:
+        lines += ["", "Final >= 0.8 on the own takes that the action's rule grades 1 (their count), where it differs:", *rule_1]
     return "\n".join(lines) + "\n"
+
+
+def _rule_1_lines(rows: dict, actions: list[str]) -> list[str]:
+    """One line per set: the share of own takes ending >= 0.8 among those the rule grades 1 (a take
+    the rule grades 0.5 is only partly performed, so a model may rightly end it lower)."""
+    out = []
+    for name in SETS:
+        r = rows.get(name)
+        if not isinstance(r, dict):
+            continue
+        cells = [f"{a} {f['final_ge_0.8_rule_1']:.2f} ({f['n_own_rule_1']})" for a in actions
+                 if (f := r["actions"].get(a)) and f.get("final_ge_0.8_rule_1") is not None
+                 and f.get("n_own_rule_1") != f["n_own"]]
+        if cells:
+            out.append(f"- {name}: " + ", ".join(cells))
+    return out

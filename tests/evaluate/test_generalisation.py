@@ -81,3 +81,22 @@ def test_session_folds_pair_every_session_with_another():
     demos[0].source["session"], demos[1].source["session"] = "S1", "S3"
     assert gen.session_folds(demos, "closer") == [("S1", "S3"), ("S3", "S1")]
     assert gen.session_folds(demos, "away") == []
+
+
+def test_final_on_the_takes_graded_1_counts_only_those_and_merges_by_their_count():
+    demos = make_demos(4, seed=5)
+    model = RuleProgress("away")
+    row = gen.figures({"away": model}, None, demos)["actions"]["away"]
+    own = [d for d in demos if d.action == "away"]
+    graded_1 = [d for d in own if evaluate(d, "away") >= 1]
+    assert row["n_own_rule_1"] == len(graded_1)
+    if graded_1:
+        assert row["final_ge_0.8_rule_1"] == pytest.approx(np.mean(model.final_progress(graded_1) >= 0.8))
+    a = {"n": 4, "actions": {"away": {"n_own": 4, "n_other": 0, "final_ge_0.8": 0.5, "auc_other": None,
+                                      "n_own_rule_1": 2, "final_ge_0.8_rule_1": 1.0}}, "classifier": None}
+    b = {"n": 6, "actions": {"away": {"n_own": 6, "n_other": 0, "final_ge_0.8": 0.5, "auc_other": None,
+                                      "n_own_rule_1": 6, "final_ge_0.8_rule_1": 0.5}}, "classifier": None}
+    m = gen.merge([a, b])["actions"]["away"]
+    assert m["n_own_rule_1"] == 8 and m["final_ge_0.8_rule_1"] == pytest.approx((2 * 1.0 + 6 * 0.5) / 8)
+    md = gen.table({"in-performer": gen.merge([a, b])})
+    assert "- in-performer: away 0.62 (8)" in md
