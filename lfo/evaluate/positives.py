@@ -21,10 +21,10 @@ from lfo.utils.errors import InputError
 
 
 def min_grades(setting: Mapping | None) -> dict:
-    """The ``clean_positives`` setting as {action: lowest own-rule grade of a positive}."""
+    """The ``clean_positives`` setting as {action: lowest own-rule grade of a positive} (null: no floor)."""
     raw = dict(setting or {})
     try:
-        return {parse_action(a): float(v) for a, v in raw.items()}
+        return {parse_action(a): float(v) for a, v in raw.items() if v is not None}
     except (TypeError, ValueError):
         raise InputError(f"clean_positives: expected a mapping of action to a grade in [0, 1], got {raw!r}") from None
 

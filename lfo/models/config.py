@@ -128,8 +128,10 @@ class ModelConfig:
     training: TrainingConfig = field(default_factory=TrainingConfig)
     augmentation: AugmentationConfig = field(default_factory=AugmentationConfig)
     classifier: ClassifierConfig = field(default_factory=ClassifierConfig)
-    #: an action's training demos that its own rule grades below this are not its positives (held-out: never)
-    clean_positives: dict = field(default_factory=lambda: {"around": 0.5})
+    #: an action's training demos that its own rule grades below this are not its positives (held-out: never;
+    #: null: every demo is): every action is listed, so ``model.clean_positives.away=1.0`` needs no ``+``
+    clean_positives: Dict[str, Optional[float]] = field(default_factory=lambda: {
+        "closer": None, "away": None, "next_to": None, "past": None, "around": 0.5})
     #: these actions' models do not take as negatives the other actions' training demos that the
     #: action's own rule grades 1 (next to ends closer too; lfo.evaluate.positives.clean_negatives):
     #: closer's final >= 0.8 on the 15-class "to" takes 0.19 -> 0.89; next to's on the scripted

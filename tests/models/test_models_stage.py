@@ -95,6 +95,11 @@ def test_positives_its_own_rule_rejects_are_left_out_of_that_action_only():
     assert len(keep) == len(demos) - 1 and all(d is not fake for d in keep) and len(dropped) == 1
     assert clean_positives(demos, "closer", {"around": 0.5}) == (demos, [])  # other actions: untouched
     assert clean_positives(demos, "around", {}) == (demos, [])
+    # the default lists every action, null for no floor: only around's is applied
+    from lfo.models.config import ModelConfig
+
+    assert min_grades(ModelConfig().clean_positives) == {"around": 0.5}
+    assert clean_positives(demos, "around", min_grades({"around": None, "closer": 1.0})) == (demos, [])
     with pytest.raises(InputError, match="clean_positives"):
         min_grades({"around": "lots"})
     with pytest.raises(InputError):
