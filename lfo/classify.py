@@ -23,13 +23,13 @@ def main(cfg) -> int:
     from lfo.models.classifier import ActionClassifier  # torch: imported once the inputs are checked
 
     clf = ActionClassifier.load(model_folder("classifier", task_action(cfg), cfg.get("artifacts"), cfg.get("model")))
-    from lfo.evaluate.rule_gate import posterior
+    from lfo.evaluate.rule_gate import applies, posterior
 
     proba = posterior(clf, demos)
     preds = [{"index": i, "action": clf.classes[int(p.argmax())],
               "probabilities": {c: round(float(v), 6) for c, v in zip(clf.classes, p)}} for i, p in enumerate(proba)]
     result = {"format": FORMAT, "classes": list(clf.classes), "model_version": clf.version,
-              "rule_gate": bool(clf.hyper.get("rule_gate", False)), "predictions": preds}
+              "rule_gate": applies(clf), "predictions": preds}
     emit_json(result, cfg.get("out"))
     return 0
 

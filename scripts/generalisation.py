@@ -61,14 +61,14 @@ def agents_check(out: Path, seed: int, n: int) -> dict:
     from lfo.models.progress import ProgressModel
     from lfo.pipeline.perform import perform_layouts
     from lfo.pipeline.stages.agents import EVAL_SEED
+    from lfo.pipeline.stages.models import saved_progress_dir
     from lfo.sim2d import Table, random_layouts
 
     torch.set_num_threads(1)
     rows = {}
     for action in ACTIONS:
         base = out / f"seed{seed}"
-        other = base / "others" / action / "progress"  # the task's own model sits in progress/
-        model = ProgressModel.load(other if other.is_dir() else base / "progress")
+        model = ProgressModel.load(saved_progress_dir(base, action))
         table = Table(block_size=model.block_size)
         demos = perform_layouts(action, registry.DEFAULT, {}, random_layouts(n, EVAL_SEED + seed, table), table, model,
                                 seed=seed, progress_bar=False)

@@ -37,7 +37,7 @@ def main(argv: list[str]) -> int:
     from lfo.evaluate.heldout import demo_id
     from lfo.evaluate.metrics import auc
     from lfo.models.progress import ProgressModel
-    from lfo.pipeline.stages.models import GeneralisationConfig
+    from lfo.pipeline.stages.models import GeneralisationConfig, saved_progress_dir
     from lfo.synth.default_data import style_demos
 
     torch.set_num_threads(1)
@@ -55,7 +55,7 @@ def main(argv: list[str]) -> int:
         sets = {"in-performer": [d for d in ecat if demo_id(d) in held], "cross-recording": recordings,
                 "synthetic-style": style_demos(g.styles, g.takes, seed)}
         for action in args.actions.split(","):
-            models = [ProgressModel.load(model_dir(r / f"seed{seed}", action)) for r in runs]
+            models = [ProgressModel.load(saved_progress_dir(r / f"seed{seed}", action)) for r in runs]
             for name, demos in sets.items():
                 own = [d for d in demos if d.action == action]
                 other = [d for d in demos if d.action != action]
@@ -72,12 +72,6 @@ def main(argv: list[str]) -> int:
     for (action, name, label), (hits, n, aucs) in totals.items():
         print(f"{action:7s} {name:16s} {label:6s} final>=0.8 {hits / n:.3f} ({hits}/{n})  AUC {np.mean(aucs):.3f}")
     return 0
-
-
-def model_dir(seed_dir: Path, action: str) -> Path:
-    """The action's progress model in a protocol seed folder (the task's own sits in ``progress/``)."""
-    other = seed_dir / "others" / action / "progress"
-    return other if other.is_dir() else seed_dir / "progress"
 
 
 if __name__ == "__main__":

@@ -25,8 +25,7 @@ import numpy as np
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import Demonstration
 from lfo.evaluate.metrics import auc, voc
-from lfo.evaluate.rule_gate import gated
-from lfo.evaluate.rules import evaluate
+from lfo.evaluate.rule_gate import gated, grades_by_action
 
 #: The rows of the table, in order.
 SETS = ("in-performer", "cross-session", "cross-recording", "synthetic-style")
@@ -39,19 +38,23 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
     "classifier": {"n", "accuracy", "errors"}}`` (actions without a model or without own takes left out)."""
     demos = [d for d in demos if d.action in ACTIONS]
     out: dict = {"n": len(demos), "actions": {}, "classifier": None}
+    grades = grades_by_action(demos)  # (N, 5): each take's rule grade for every action, read by all below
+    labels = np.array([d.action for d in demos])
     for action, model in models.items():
-        own = [d for d in demos if d.action == action]
+        is_own = labels == action
+        own = [d for d, o in zip(demos, is_own) if o]
         if not own:
             continue
-        other = [d for d in demos if d.action != action]
+        other = [d for d, o in zip(demos, is_own) if not o]
+        column = grades[:, ACTIONS.index(action)]
         curves = model.progress(own)
         f_own = np.array([c[-1] for c in curves])
         vocs = [v for v in (voc(c) for c in curves) if v == v]
         f_other = model.final_progress(other) if other else np.zeros(0)
         value = auc(f_own, f_other)
-        performs = np.array([evaluate(d, action) >= 1.0 for d in other], bool)
+        performs = column[~is_own] >= 1.0
         rule_value = auc(f_own, f_other[~performs]) if (~performs).any() else float("nan")
-        graded_1 = np.array([evaluate(d, action) >= 1.0 for d in own], bool)
+        graded_1 = column[is_own] >= 1.0
         out["actions"][action] = {"n_own": len(own), "n_other": len(other),
                                   "final_ge_0.8": float(np.mean(f_own >= 0.8)),
                                   "n_own_rule_1": int(graded_1.sum()),
@@ -62,13 +65,14 @@ def figures(models: dict, classifier, demos: list[Demonstration]) -> dict:
                                   "voc_median": float(np.median(vocs)) if vocs else None}
     if classifier is not None and demos:
         raw = classifier.predict_proba(demos)
-        proba = gated(classifier, demos, raw)
+        proba = gated(classifier, demos, raw, grades)
         pred = [classifier.classes[int(k)] for k in proba.argmax(1)]
         wrong = defaultdict(int)
         for d, p in zip(demos, pred):
             if p != d.action:
                 wrong[f"{d.action}->{p}"] += 1
-        consistent = [p == d.action or (p in ACTIONS and evaluate(d, p) >= 1.0) for d, p in zip(demos, pred)]
+        consistent = [p == d.action or (p in ACTIONS and g[ACTIONS.index(p)] >= 1.0)
+                      for d, p, g in zip(demos, pred, grades)]
         out["classifier"] = {"n": len(demos), "accuracy": float(np.mean([p == d.action for d, p in zip(demos, pred)])),
                              "rule_consistent": float(np.mean(consistent)),
                              "ungated": float(np.mean([classifier.classes[int(k)] == d.action

@@ -12,7 +12,7 @@ import numpy as np
 from lfo.core.actions import ACTIONS
 from lfo.core.demonstration import Demonstration
 from lfo.evaluate.metrics import auc, spearman, voc
-from lfo.evaluate.rule_gate import gated
+from lfo.evaluate.rule_gate import applies, gated, grades_by_action
 from lfo.evaluate.rules import evaluate
 from lfo.models.classifier import confusion_matrix
 from lfo.models.datasets import CLASSES, ramp, span_frames
@@ -98,18 +98,19 @@ def classifier_metrics(clf, test: list[Demonstration]) -> dict:
     by one with their rule grade, and the confusion matrix."""
     known = [d for d in test if d.action in ACTIONS]
     raw = clf.predict_proba(known)
-    proba = gated(clf, known, raw)  # the rule gate, where the classifier was trained with it
     true = [ACTIONS.index(d.action) for d in known]
+    by_action = grades_by_action(known)
+    proba = gated(clf, known, raw, by_action)  # the rule gate, where the classifier was trained with it
     pred = proba.argmax(1)
     pred5 = proba[:, : len(ACTIONS)].argmax(1)
     right = pred == np.array(true)
-    grades = np.array(rule_grades(known))
+    grades = by_action[np.arange(len(known)), true]  # each take's grade for its own action
     return {
         "classes": list(CLASSES), "n_test": len(known),
         "accuracy": float(np.mean(right)) if known else None,
         "accuracy_5way": float(np.mean(pred5 == np.array(true))) if known else None,
         "accuracy_rule_1": float(np.mean(right[grades >= 1])) if np.any(grades >= 1) else None,
-        "rule_gate": bool(clf.hyper.get("rule_gate", False)),
+        "rule_gate": applies(clf),
         "accuracy_ungated": float(np.mean(raw.argmax(1) == np.array(true))) if known else None,
         "errors": [{"id": demo_id(d), "true": d.action, "predicted": CLASSES[k], "probability": round(float(p[k]), 4),
                     "rule_grade": g} for d, k, p, g, ok in zip(known, pred, proba, grades.tolist(), right) if not ok],

@@ -42,13 +42,19 @@ def gate(proba: np.ndarray, grades: np.ndarray, classes: tuple[str, ...]) -> np.
     return np.where(use, out / np.where(mass > 0, mass, 1.0), proba)
 
 
+def applies(classifier) -> bool:
+    """Whether ``classifier`` was trained to be read through the gate (its ``hyper["rule_gate"]``)."""
+    return bool(getattr(classifier, "hyper", {}).get("rule_gate", False))
+
+
 def posterior(classifier, demos: list[Demonstration]) -> np.ndarray:
     """The classifier's probabilities (N, 6), gated by the rules where its ``hyper`` asks for it."""
     return gated(classifier, demos, classifier.predict_proba(demos))
 
 
-def gated(classifier, demos: list[Demonstration], proba: np.ndarray) -> np.ndarray:
-    """:func:`posterior` from the classifier's raw ``proba`` of ``demos`` (computed once where both are reported)."""
-    if not getattr(classifier, "hyper", {}).get("rule_gate", False) or not len(demos):
+def gated(classifier, demos: list[Demonstration], proba: np.ndarray, grades: np.ndarray | None = None) -> np.ndarray:
+    """:func:`posterior` from the classifier's raw ``proba`` of ``demos`` (computed once where both are
+    reported); ``grades``: their :func:`grades_by_action`, where the caller already has them."""
+    if not applies(classifier) or not len(demos):
         return proba
-    return gate(proba, grades_by_action(demos), tuple(classifier.classes))
+    return gate(proba, grades_by_action(demos) if grades is None else grades, tuple(classifier.classes))

@@ -113,7 +113,7 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
                   "stopped": hist["stopped"], "sequences": hist["sequences"]})
         metrics["progress"][a] = m
         metrics["histories"][f"progress-{a}"] = {"train_loss": hist["train_loss"], "val_loss": hist["val_loss"]}
-        model.save(out_dir / "progress" if a == action else out_dir / "others" / a / "progress")
+        model.save(progress_dir(out_dir, a, action))
     metrics["progress_matrix"] = heldout.progress_matrix(models, test)
     t0 = time.perf_counter()
     clf, hist = train_classifier(train, feature_set, cfg.classifier, cfg.training, cfg.augmentation, seed, val_fraction,
@@ -143,6 +143,19 @@ def run_models_stage(demos: list[Demonstration], action: str, feature_set: str, 
     metrics = jsonable(metrics)
     atomic.write_json(out_dir / "metrics.json", metrics)
     return metrics
+
+
+def progress_dir(out_dir: Path, action: str, task: str | None) -> Path:
+    """Where the stage saves ``action``'s progress model: ``progress/`` for the task's own,
+    ``others/<action>/progress/`` for the rest (``all_actions``; ``task=None``: not the task's)."""
+    return out_dir / "progress" if action == task else out_dir / "others" / action / "progress"
+
+
+def saved_progress_dir(out_dir: Path, action: str) -> Path:
+    """``action``'s model in a folder the stage wrote, not knowing its task: ``others/<action>/progress/``
+    if it is there, else ``progress/`` (the task's own)."""
+    other = progress_dir(out_dir, action, None)
+    return other if other.is_dir() else out_dir / "progress"
 
 
 def features_of(cfg: ModelConfig, action: str, feature_set: str) -> str:
