@@ -174,6 +174,24 @@ def feature_names(feature_set: str = "both", params: QSRParams | None = None) ->
     return names
 
 
+def shared_columns(subset: str, superset: str, params: QSRParams | None = None) -> list[int] | None:
+    """Where ``subset``'s columns sit in ``superset``'s, when ``extract(superset)[..., cols]`` equals
+    ``extract(subset)`` exactly; None otherwise.
+
+    Why: a model read through several views (:mod:`lfo.models.views`) extracts a set that holds
+    another's columns once (``qual`` within ``qual_reld``). The names alone do not promise equal
+    values: the sets without ``cardir`` measure ``d.cardir`` in B's faces, and ``side`` turns the
+    sectors, so the two sets must also agree on the compass and the side.
+    """
+    a, b = _groups(check_set(subset)), _groups(check_set(superset))
+    if (a.compass, a.side) != (b.compass, b.side):
+        return None
+    sub, sup = feature_names(subset, params), feature_names(superset, params)
+    if not set(sub) <= set(sup):
+        return None
+    return [sup.index(n) for n in sub]
+
+
 def group_sizes(params: QSRParams | None = None, relations: bool = False, compass: bool = True,
                 reld: bool = False, contact: bool = True) -> list[int]:
     """Symbols per qualitative one-hot group, in column order (their sum is the qualitative width)."""
@@ -200,13 +218,15 @@ def _relations(ext: np.ndarray, block_size: float, params: QSRParams, faces_yaw:
 
 
 def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, block_size: float | None = None,
-                       start_dist: np.ndarray | None = None, contact: bool = True) -> np.ndarray:
+                       start_dist: np.ndarray | None = None, contact: bool = True,
+                       motion: np.ndarray | None = None) -> np.ndarray:
     """Each frame's symbol in every group of :func:`group_sizes`: int8 (groups, frames), -1 where undefined.
 
     ``relations`` (2, 2, frames): :func:`_relations` of these frames and of their previous ones.
     ``block_size``: given, the end-state relations (orient, and rcc unless not ``contact``) too.
     ``start_dist`` (frames,): the centre distance at each frame's take start (at least a block size),
-    for ``reld``.
+    for ``reld``. ``motion`` (6, frames): the mos and QTC symbols (groups 2-7) already computed for
+    these frames, which no feature set changes (:func:`extract_distinct_sets`).
     """
     a, b = cur[..., 0, :2], cur[..., 1, :2]
     pa, pb = before[..., 0, :2], before[..., 1, :2]
@@ -215,9 +235,12 @@ def _qualitative_codes(cur, before, has_prev, relations, params: QSRParams, bloc
     codes = np.empty((len(sizes), len(cur)), dtype=np.int8)
     (cd, ai), (pcd, pai) = relations
     codes[0], codes[1] = cd, ai
-    for g, (p, pp) in enumerate(((a, pa), (b, pb)), start=2):
-        codes[g] = np.hypot(p[..., 0] - pp[..., 0], p[..., 1] - pp[..., 1]) <= params.mos  # 0 = m, 1 = s
-    codes[4:8] = qtc_symbols(pa, pb, a, b, params.qtc) + 1  # -1, 0, 1 -> 0, 1, 2
+    if motion is not None:
+        codes[2:8] = motion
+    else:
+        for g, (p, pp) in enumerate(((a, pa), (b, pb)), start=2):
+            codes[g] = np.hypot(p[..., 0] - pp[..., 0], p[..., 1] - pp[..., 1]) <= params.mos  # 0 = m, 1 = s
+        codes[4:8] = qtc_symbols(pa, pb, a, b, params.qtc) + 1  # -1, 0, 1 -> 0, 1, 2
     step = (cd.astype(np.int16) - pcd) % 8
     d_cardir = np.select([step == 0, step <= 3, step >= 5], [1, 2, 0], 3)  # ccw same cw other
     eq = (cd == CARDIR_EQ) | (pcd == CARDIR_EQ)
@@ -334,14 +357,17 @@ def extract(poses, moving, block_size: float = BLOCK_SIZE, feature_set: str = "b
 
 
 def _chunk_codes(frames, relations, origin, s: int, e: int, params: QSRParams, block_size: float,
-                 g: _Groups) -> np.ndarray:
+                 g: _Groups, motion: dict | None = None) -> np.ndarray:
     """:func:`_qualitative_codes` of frames ``s:e`` of ``frames`` (cur, before, has_prev) in the groups
     of ``g`` (without ``cardir`` for the turn-free sets): what :func:`extract` and
-    :func:`extract_distinct` both encode."""
+    :func:`extract_distinct` both encode. ``motion``: the chunks' mos and QTC symbols by ``s``, read
+    where there and stored where not (several sets of one batch)."""
     cur, before, has_prev = frames
     codes = _qualitative_codes(cur[s:e], before[s:e], has_prev[s:e], relations[..., s:e], params,
                                block_size if g.relations else None, None if origin is None else origin[1][s:e],
-                               g.contact)
+                               g.contact, None if motion is None else motion.get(s))
+    if motion is not None and s not in motion:
+        motion[s] = codes[2:8].copy()
     return codes if g.compass else codes[1:]
 
 
@@ -355,30 +381,49 @@ def extract_distinct(poses, moving, block_size: float = BLOCK_SIZE, params: QSRP
     ``feature_set``: one of :data:`DISTINCT_SETS` (the sets without continuous columns). Same
     arguments and errors as :func:`extract`.
     """
-    if feature_set not in DISTINCT_SETS:
-        raise InputError(f"extract_distinct: feature set {feature_set!r} has continuous columns; "
-                         f"expected one of {', '.join(DISTINCT_SETS)}")
+    return extract_distinct_sets(poses, moving, [feature_set], block_size, params, prev, start)[0]
+
+
+def extract_distinct_sets(poses, moving, feature_sets, block_size: float = BLOCK_SIZE, params: QSRParams | None = None,
+                          prev=None, start=None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`extract_distinct` of one batch in each of ``feature_sets``; the frames and the motion
+    symbols (mos, QTC), which no set changes, computed once (a model read through two views,
+    :mod:`lfo.models.views`)."""
+    for fs in feature_sets:
+        if fs not in DISTINCT_SETS:
+            raise InputError(f"extract_distinct: feature set {fs!r} has continuous columns; "
+                             f"expected one of {', '.join(DISTINCT_SETS)}")
     params = params or QSRParams()
+    cur, before, has_prev, lead, ext, origin = _frames(poses, moving, prev, block_size, start,
+                                                       any(_groups(fs).reld for fs in feature_sets))
+    motion: dict = {}
+    return [_distinct((cur, before, has_prev), lead, ext, origin if _groups(fs).reld else None, fs, params, block_size,
+                      motion) for fs in feature_sets]
+
+
+def _distinct(frames, lead, ext, origin, feature_set: str, params: QSRParams, block_size: float,
+              motion: dict) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`extract_distinct` of frames already validated (:func:`_frames`) in one set."""
     g = _groups(feature_set)
-    cur, before, has_prev, lead, ext, origin = _frames(poses, moving, prev, block_size, start, g.reld)
     relations = _pair_relations(ext, block_size, params, g.compass, origin if g.side else None)
     sizes = group_sizes(params, g.relations, g.compass, g.reld, g.contact)
-    keys = np.empty(len(cur), dtype=np.int64)
-    for s in range(0, len(cur), _CHUNK_FRAMES):
-        e = min(s + _CHUNK_FRAMES, len(cur))
-        codes = _chunk_codes((cur, before, has_prev), relations, origin, s, e, params, block_size, g)
+    n = len(frames[0])
+    keys = np.empty(n, dtype=np.int64)
+    for s in range(0, n, _CHUNK_FRAMES):
+        e = min(s + _CHUNK_FRAMES, n)
+        codes = _chunk_codes(frames, relations, origin, s, e, params, block_size, g, motion)
         key = np.zeros(e - s, dtype=np.int64)
-        for code, n in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
-            key *= n + 1
+        for code, k in zip(codes[::-1], sizes[::-1]):  # mixed radix, symbol + 1 (0 = undefined)
+            key *= k + 1
             key += code
             key += 1
         keys[s:e] = key
     distinct, index = np.unique(keys, return_inverse=True)
     codes = np.empty((len(sizes), len(distinct)), dtype=np.int8)
     rest = distinct.copy()
-    for g, n in enumerate(sizes):
-        codes[g] = rest % (n + 1) - 1
-        rest //= n + 1
+    for group, k in enumerate(sizes):
+        codes[group] = rest % (k + 1) - 1
+        rest //= k + 1
     rows = np.empty((sum(sizes), len(distinct)), dtype=np.float32)
     _onehot(codes, sizes, rows)
     return np.ascontiguousarray(rows.T), index.reshape(lead)

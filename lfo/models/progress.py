@@ -26,6 +26,7 @@ Design (why):
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,6 +53,7 @@ from lfo.models.datasets import (
 )
 from lfo.models.encoding import FeatureEncoder
 from lfo.models.training import Batch, fit
+from lfo.models.views import ViewMax, ViewsEncoder, encoder_from_json, view_sets
 from lfo.utils.config import section
 from lfo.utils.errors import InputError
 
@@ -199,9 +201,12 @@ def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tens
     return outs[0] if len(members) == 1 else _mean(outs)
 
 
-def build_net(enc: FeatureEncoder, hyper: dict) -> nn.Module:
+def build_net(enc: FeatureEncoder | ViewsEncoder, hyper: dict) -> nn.Module:
     """The network ``hyper`` (a model.json's resolved settings, ``sweep`` a bool) describes for
     ``enc``'s columns: one :class:`ProgressNet`, or a :class:`ProgressEnsemble` of ``ensemble``."""
+    if "views" in hyper:  # one network per view, each on its own columns (lfo.models.views)
+        return ViewMax([build_net(e, {**FILE_DEFAULTS, **h}) for e, h in zip(enc.views, hyper["views"])], enc.widths)
+
     def one() -> ProgressNet:
         return ProgressNet(enc.dim, int(hyper["hidden"]), int(hyper["layers"]), sweep_columns(enc.names, bool(hyper["sweep"])))
 
@@ -224,18 +229,31 @@ def sweep_enabled(setting, action: str, feature_set: str = "qual") -> bool:
     return listed and feature_set != "quant"
 
 
-def ensemble_size(setting, action: str) -> int:
-    """``ensemble`` in the hyper-parameters: a count, or ``{action: count, default: count}``."""
+def ensemble_size(setting, action: str, views: int = 1) -> int | list[int]:
+    """``ensemble`` in the hyper-parameters: a count, or ``{action: count, default: count}``; for a model
+    of ``views`` feature views (:mod:`lfo.models.views`) the members of each view, as a list: an action's
+    list of counts, one per view, or one count for every view."""
     if isinstance(setting, (int, float)) and not isinstance(setting, bool):
         k = int(setting)
     elif isinstance(setting, dict) or hasattr(setting, "items"):
         table = {("default" if a == "default" else parse_action(a)): v for a, v in dict(setting).items()}
-        k = int(table.get(action, table.get("default", 1)))
+        k = table.get(action, table.get("default", 1))
     else:
         raise InputError(f"ensemble: expected a count or {{action: count}}, got {setting!r}")
-    if k < 1:
-        raise InputError(f"ensemble: {k} members; expected >= 1")
-    return k
+    if isinstance(k, (list, tuple)) or (hasattr(k, "__len__") and not isinstance(k, str)):
+        counts = list(k)
+        if len(counts) != views or views == 1:
+            raise InputError(f"ensemble of {action}: {len(counts)} counts for a feature set of {views} view(s); "
+                             "a list gives one count per view of a set like qual_reld+qual")
+    else:
+        counts = [k] * views
+    try:
+        counts = [int(c) for c in counts]
+    except (TypeError, ValueError):
+        raise InputError(f"ensemble of {action}: expected counts, got {k!r}") from None
+    if min(counts) < 1:
+        raise InputError(f"ensemble: {min(counts)} members; expected >= 1")
+    return counts[0] if views == 1 else counts
 
 
 def sweep_columns(names: list[str], enabled: bool) -> tuple[int, int] | None:
@@ -304,7 +322,7 @@ class ProgressModel:
         speed: m/s used to turn agent steps into frames.
     """
 
-    def __init__(self, net: nn.Module, encoder: FeatureEncoder, action: str, version: str = "v1",
+    def __init__(self, net: nn.Module, encoder: FeatureEncoder | ViewsEncoder, action: str, version: str = "v1",
                  speed: float = DEFAULT_SPEED, fps: float = FPS, hyper: dict | None = None, info: dict | None = None):
         self.net = net.eval()
         self.encoder = encoder
@@ -406,7 +424,7 @@ class ProgressModel:
         hc = state.recurrent
         if len(state) == 1 and n > 1:
             hc = (hc[0].expand(-1, n, -1).contiguous(), hc[1].expand(-1, n, -1).contiguous(),
-                  *(s.expand(n).contiguous() for s in hc[2:]))
+                  *(s.expand(n, *s.shape[1:]).contiguous() for s in hc[2:]))
         at = _frame_indices(at, n, segs.shape[1])
         own = _frame_indices(None if lengths is None else np.asarray(lengths) - 1, n, segs.shape[1])
         if at is not None and own is not None:
@@ -445,7 +463,7 @@ class ProgressModel:
         """Load a model folder; InputError says what mismatched (format, feature layout, tensors)."""
         state, cfg = persistence.load_model(folder, FORMAT)
         try:
-            enc = FeatureEncoder.from_json(cfg["features"], where=str(folder))
+            enc = encoder_from_json(cfg["features"], where=str(folder))
             hyper = {**FILE_DEFAULTS, **cfg.get("hyper", {})}
             net = build_net(enc, hyper)
             action = cfg["action"]
@@ -513,6 +531,13 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     if not any(d.action == action for d in demos):
         raise InputError(f"no demonstrations of {action!r} to train on (got actions {sorted({str(d.action) for d in demos})})")
     network = section(NetworkConfig, hyper, "network")
+    views = view_sets(feature_set)
+    if len(views) > 1:  # each view trained as its model alone would be, with its own count of members
+        counts = ensemble_size(network.ensemble, action, len(views))
+        return _train_views([train_progress(demos, action, v, dataclasses.replace(network, ensemble=k), train_cfg,
+                                            data_cfg, seed, val_fraction,
+                                            None if log_dir is None else os.path.join(log_dir, v), params, progress_bar)
+                             for v, k in zip(views, counts)])
     data_cfg = section(AugmentationConfig, data_cfg, "augmentation")
     train_cfg = section(TrainingConfig, train_cfg, "training")
     hyper = {"hidden": int(network.hidden), "layers": int(network.layers),
@@ -552,3 +577,18 @@ def train_progress(demos: list[Demonstration], action: str, feature_set: str = "
     if len(members) > 1:
         info["members"] = hist["members"]
     return ProgressModel(net, enc, action, "v1", speed, FPS, hyper, info), hist
+
+
+def _train_views(parts: list[tuple[ProgressModel, dict]]) -> tuple[ProgressModel, dict]:
+    """One :class:`ProgressModel` of the views' models (each trained as it would be alone), the larger
+    progress kept (:mod:`lfo.models.views`); the history is the first view's, with every view's under ``views``."""
+    models = [m for m, _ in parts]
+    enc = ViewsEncoder([m.encoder for m in models])
+    net = ViewMax([m.net for m in models], enc.widths)
+    first = models[0].hyper
+    hyper = {"hidden": first["hidden"], "layers": first["layers"], "sweep": any(m.hyper["sweep"] for m in models),
+             "ensemble": sum(int(m.hyper["ensemble"]) for m in models),
+             "views": [{k: m.hyper[k] for k in ("hidden", "layers", "sweep", "ensemble")} for m in models]}
+    info = {**models[0].info, "views": [{"feature_set": m.feature_set, **m.info} for m in models]}
+    hist = {**parts[0][1], "views": [{"feature_set": m.feature_set, **h} for m, (_, h) in zip(models, parts)]}
+    return ProgressModel(net, enc, models[0].action, "v1", models[0].speed, models[0].fps, hyper, info), hist

@@ -98,29 +98,34 @@ def plan(rows: torch.Tensor, index: np.ndarray, states) -> Plan:
 
 def run(lstms: Sequence[nn.LSTM], rows: torch.Tensor, index: np.ndarray,
         states: Sequence[tuple[torch.Tensor, torch.Tensor] | None],
-        outputs: bool) -> list[tuple[torch.Tensor | None, torch.Tensor, torch.Tensor]] | None:
+        outputs: bool, columns: Sequence[torch.Tensor | None] | None = None,
+        ) -> list[tuple[torch.Tensor | None, torch.Tensor, torch.Tensor]] | None:
     """Run every LSTM of ``lstms`` from its own state on the batch whose frame ``t`` of sequence ``i``
     is ``rows[index[i, t]]`` (rows (U, I) float32, index (N, T) ints).
 
-    ``states[j]``: member ``j``'s ``(h0, c0)``, each (1, N, H), or None for zeros. Returns, per
-    member, (its outputs (N, T, H) if ``outputs`` else None, h (1, N, H), c (1, N, H)) -- what
-    ``nn.LSTM`` returns -- or None where the fast path does not apply (the caller then runs
-    ``nn.LSTM`` itself).
+    ``states[j]``: member ``j``'s ``(h0, c0)``, each (1, N, H), or None for zeros. ``columns[j]``:
+    the columns of ``rows`` member ``j`` reads (None: all), so that networks on different inputs
+    (the views of :mod:`lfo.models.views`) share one plan. Returns, per member, (its outputs
+    (N, T, H) if ``outputs`` else None, h (1, N, H), c (1, N, H)) -- what ``nn.LSTM`` returns --
+    or None where the fast path does not apply (the caller then runs ``nn.LSTM`` itself).
     """
-    if torch.is_grad_enabled() or rows.dtype != torch.float32 or not all(map(applies, lstms)):
+    if (torch.is_grad_enabled() or rows.dtype != torch.float32 or not all(map(applies, lstms))
+            or len({m.hidden_size for m in lstms}) != 1):
         return None
     p = plan(rows, np.asarray(index, np.int64), states)
-    return _recur(lstms, p, states, len(index), outputs)
+    return _recur(lstms, p, states, len(index), outputs, columns or [None] * len(lstms))
 
 
-def _recur(lstms: Sequence[nn.LSTM], p: Plan, states, n: int, outputs: bool):
+def _recur(lstms: Sequence[nn.LSTM], p: Plan, states, n: int, outputs: bool, columns: Sequence):
     """Every member's recurrence over the plan's distinct prefixes, in lockstep (one call per operation
     for all members; gate order i, f, g, o as in nn.LSTM)."""
     k, hidden = len(lstms), lstms[0].hidden_size
     double = torch.ones(4 * hidden)
     double[2 * hidden:3 * hidden] = 2.0  # sigmoid(2a) gives tanh(a) = 2 sigmoid(2a) - 1 for the cell gate
-    table = torch.stack([torch.addmm((m.bias_ih_l0 + m.bias_hh_l0) * double, p.rows, (m.weight_ih_l0 * double[:, None]).T)
-                         for m in lstms])  # (k, U, 4H)
+    table = torch.stack([torch.addmm((m.bias_ih_l0 + m.bias_hh_l0) * double,
+                                     p.rows if cols is None else p.rows.index_select(1, cols),
+                                     (m.weight_ih_l0 * double[:, None]).T)
+                         for m, cols in zip(lstms, columns)])  # (k, U, 4H)
     w_hh = torch.stack([(m.weight_hh_l0 * double[:, None]).T for m in lstms]).contiguous()  # (k, H, 4H)
     most = max([n] + [len(row) for _, row, _ in p.steps])
     # Flat buffers made once and viewed (k, d, width) for the d prefixes of each frame: fresh

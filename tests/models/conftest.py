@@ -65,6 +65,16 @@ def tiny_ensemble_progress(demos):
 
 
 @pytest.fixture(scope="session")
+def tiny_views_progress(demos):
+    """A tiny progress model read through two views (``qual+qual_start``), two members each, with the sweep."""
+    from lfo.models.progress import train_progress
+
+    model, _ = train_progress(demos, "around", "qual+qual_start", {**TINY, "sweep": True, "ensemble": 2}, TINY_TRAIN,
+                              TINY_DATA, seed=0, progress_bar=False)
+    return model
+
+
+@pytest.fixture(scope="session")
 def tiny_classifier(demos):
     from lfo.models.classifier import train_classifier
 

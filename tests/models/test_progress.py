@@ -28,7 +28,7 @@ def test_score_poses_batched_equals_one_by_one(tiny_progress, demos):
 
 
 @pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
-                                   "tiny_start_progress"])
+                                   "tiny_start_progress", "tiny_views_progress"])
 def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
     tiny_progress = request.getfixturevalue(which)
     d = make_demo("around", np.random.default_rng(11), moving=1)
@@ -50,7 +50,7 @@ def test_begin_extend_equals_scoring_the_whole_sequence(which, request):
 
 
 @pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
-                                   "tiny_start_progress"])
+                                   "tiny_start_progress", "tiny_views_progress"])
 def test_extend_reads_progress_at_chosen_frames_and_own_lengths(which, request):
     """``at`` reads each continuation at its own frame; ``lengths`` ends each at its own last frame."""
     model = request.getfixturevalue(which)
@@ -80,7 +80,7 @@ def test_extend_reads_progress_at_chosen_frames_and_own_lengths(which, request):
         model.extend(state, segs, at=lengths - 1, lengths=lengths)
 
 
-@pytest.mark.parametrize("which", ["tiny_ensemble_progress", "tiny_start_progress"])
+@pytest.mark.parametrize("which", ["tiny_ensemble_progress", "tiny_start_progress", "tiny_views_progress"])
 def test_gathered_states_continue_each_prefix(which, request):
     """States of several prefixes (here with different first frames) laid end to end extend as each
     would on its own, and as the whole sequence scores."""
@@ -128,13 +128,15 @@ def test_a_model_measured_from_the_start_scores_a_turned_take_as_the_take(tiny_s
 
 
 @pytest.mark.parametrize("which", ["tiny_progress", "tiny_sweep_progress", "tiny_ensemble_progress",
-                                   "tiny_start_progress"])
+                                   "tiny_start_progress", "tiny_views_progress"])
 def test_save_load_round_trip_gives_the_same_scores(which, demos, tmp_path, request):
     tiny_progress = request.getfixturevalue(which)
     tiny_progress.save(tmp_path / "m")
     cfg = json.loads((tmp_path / "m" / "model.json").read_text())
     assert cfg["format"] == "lfo.progress/1" and cfg["version"] == "v1" and cfg["action"] == "around"
-    assert len(cfg["features"]["names"]) == len(cfg["features"]["mean"]) == tiny_progress.encoder.dim
+    assert len(cfg["features"]["names"]) == tiny_progress.encoder.dim
+    for view in cfg["features"].get("views", [cfg["features"]]):  # a views model: each view's own normalisation
+        assert len(view["names"]) == len(view["mean"]) == len(view["scale"])
     again = ProgressModel.load(tmp_path / "m")
     assert again.action == "around" and again.version == "v1" and again.block_size == tiny_progress.block_size
     assert np.allclose(again.final_progress(demos), tiny_progress.final_progress(demos))
@@ -257,6 +259,10 @@ def test_ensemble_size_is_a_count_or_a_table_by_action():
     assert ensemble_size({"past": 5, "default": 2}, "past") == 5
     assert ensemble_size({"past": 5, "default": 2}, "closer") == 2
     assert ensemble_size({"toward": 4}, "closer") == 4 and ensemble_size({"toward": 4}, "away") == 1
+    assert ensemble_size({"away": [2, 1], "default": 3}, "away", views=2) == [2, 1]  # one count per view
+    assert ensemble_size({"away": [2, 1], "default": 3}, "past", views=2) == [3, 3]
+    with pytest.raises(InputError, match="2 counts for a feature set of 1 view"):
+        ensemble_size({"away": [2, 1]}, "away")
     for bad in (0, "three", {"past": 0}):
         with pytest.raises(InputError, match="ensemble"):
             ensemble_size(bad, "past")
