@@ -25,6 +25,8 @@ def test_stage_writes_models_metrics_and_plots(tmp_path):
     assert ProgressModel.load(art / "progress").action == "next_to"
     assert ActionClassifier.load(art / "classifier").version == "v1"
     assert (art / "others" / "around" / "progress" / "model.json").is_file()
+    away = ProgressModel.load(art / "others" / "away" / "progress")  # the default: two views, the larger kept
+    assert away.feature_set == "qual_reld+qual" and [v["ensemble"] for v in away.hyper["views"]] == [2, 1]
     saved = json.loads((art / "metrics.json").read_text())
     assert saved["action"] == "next_to" and saved["split"]["by"] == "demonstration"
     assert saved["split"]["train"] - saved["split"]["reach_copies"] + saved["split"]["test"] == len(demos)

@@ -21,15 +21,15 @@ def _chosen(overrides: list[str]) -> tuple[str, dict]:
 def test_the_defaults_are_the_sets_each_action_measured_best_on():
     run, chosen = _chosen([])
     assert run == "qual_reld_orient"
-    assert chosen == {"closer": "qual", "away": "qual_reld", "next_to": "qual_reld_orient", "past": "qual_start",
-                      "around": "qual_reld_orient"}
+    assert chosen == {"closer": "qual", "away": "qual_reld+qual", "next_to": "qual_reld_orient",
+                      "past": "qual_start+qual", "around": "qual_reld_orient"}
 
 
 def test_a_null_entry_follows_the_run_and_a_named_one_overrides_it():
     run, chosen = _chosen(["features=qual_start", "model.features.away=quant", "model.features.closer=null"])
     assert run == "qual_start"
     assert chosen["away"] == "quant" and chosen["closer"] == "qual_start" and chosen["next_to"] == "qual_start"
-    assert chosen["past"] == "qual_start"
+    assert chosen["past"] == "qual_start+qual"
 
 
 def test_an_unknown_set_is_refused_with_the_sets_it_could_be():
@@ -38,3 +38,12 @@ def test_an_unknown_set_is_refused_with_the_sets_it_could_be():
         features_of(model, "away", "qual")
     model = model_config({"features": {"Away": "quant"}})  # the action's spellings are parsed
     assert features_of(model, "away", "qual") == "quant"
+
+
+def test_views_are_named_with_a_plus_and_each_view_is_checked():
+    run, chosen = _chosen(["model.features.next_to=qual+qual_reld_orient", "model.network.ensemble.next_to=[1,2]"])
+    assert chosen["next_to"] == "qual+qual_reld_orient"
+    with pytest.raises(InputError, match="unknown feature set 'qual_typo'"):
+        features_of(model_config({"features": {"away": "qual+qual_typo"}}), "away", "qual")
+    with pytest.raises(InputError, match="named twice"):
+        features_of(model_config({"features": {"away": "qual+qual"}}), "away", "qual")

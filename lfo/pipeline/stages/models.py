@@ -159,12 +159,13 @@ def saved_progress_dir(out_dir: Path, action: str) -> Path:
 
 
 def features_of(cfg: ModelConfig, action: str, feature_set: str) -> str:
-    """The feature set of ``action``'s progress model: ``model.features[action]`` unless null, else the run's."""
-    from lfo.features.encode import check_set
+    """The feature set of ``action``'s progress model: ``model.features[action]`` unless null, else the run's;
+    ``a+b`` reads the take through both sets and keeps the larger progress (:mod:`lfo.models.views`)."""
+    from lfo.models.views import SEP, view_sets
 
     chosen = {parse_action(a): v for a, v in (cfg.features or {}).items()}
     own = chosen.get(action)
-    return check_set(str(feature_set if own is None else own))
+    return SEP.join(view_sets(str(feature_set if own is None else own)))
 
 
 def with_reach(train: list[Demonstration], cfg: ModelConfig, seed: int) -> list[Demonstration]:
