@@ -84,8 +84,9 @@ class ViewsEncoder:
                start: np.ndarray | None = None) -> np.ndarray:
         """Each view's :meth:`FeatureEncoder.encode` side by side (..., T, sum of widths)."""
         raw = {j: self.views[j].raw(poses, moving, prev, start) for j in {j for j, _ in self._sources}}
-        return np.concatenate([view.normalise(raw[j] if cols is None else raw[j][..., cols])
-                               for view, (j, cols) in zip(self.views, self._sources)], axis=-1)
+        # every view's columns taken (copies) before any is normalised: normalise may work in place
+        parts = [raw[j] if cols is None else raw[j][..., cols] for j, cols in self._sources]
+        return np.concatenate([view.normalise(x) for view, x in zip(self.views, parts)], axis=-1)
 
     def encode_distinct(self, poses: np.ndarray, moving: int, prev: np.ndarray | None = None,
                         start: np.ndarray | None = None):
@@ -105,11 +106,12 @@ class ViewsEncoder:
             picks = {k: (keys // width if v is None else v[keys // width]) for k, v in picks.items()}
             picks[j] = keys % width
             index = index.reshape(-1)
-        rows = []
-        for view, (j, cols) in zip(self.views, self._sources):
+        parts = []  # taken (copies) before any is normalised, as in encode
+        for j, cols in self._sources:
             base = found[j][0] if picks[j] is None else found[j][0][picks[j]]
-            rows.append(view.normalise(base if cols is None else base[:, cols]))
-        return np.ascontiguousarray(np.concatenate(rows, axis=1)), index.reshape(found[bases[0]][1].shape)
+            parts.append(base if cols is None else base[:, cols])
+        rows = np.concatenate([view.normalise(x) for view, x in zip(self.views, parts)], axis=1)
+        return np.ascontiguousarray(rows), index.reshape(found[bases[0]][1].shape)
 
     def to_json(self) -> dict:
         return {"feature_set": self.feature_set, "block_size": float(self.block_size), "names": self.names,

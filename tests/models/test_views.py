@@ -47,7 +47,8 @@ def test_which_sets_share_columns():
     assert shared_columns("qual_reld", "qual") is None  # reld is not in qual
 
 
-@pytest.mark.parametrize("spec", ["qual+qual_reld", "qual+qual_start", "qual_reld+qual+qual_start", "both+qual"])
+@pytest.mark.parametrize("spec", ["qual+qual_reld", "qual+qual_start", "qual_reld+qual+qual_start", "both+qual",
+                                  "both+quant", "quant+both"])
 def test_the_views_encoder_is_each_views_encoding_side_by_side(spec):
     poses, moving = _takes()
     sets = view_sets(spec)
