@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Two protocol runs' progress models of an action, combined take by take: each alone, their mean, their larger.
 
-``python scripts/two_views.py --runs A B [--actions away,past] [--seeds 0,1,2,3]``
+``python scripts/two_views.py --runs A B [--actions away,past] [--seeds 0,1,2,3] [--members K]``
 
 ``A`` and ``B`` are ``scripts/generalisation.py --out`` folders of the same split seeds that differ in
 an action's feature set (e.g. the defaults, and ``model.features.away=qual``). Every take of the
@@ -9,7 +9,9 @@ in-performer (``A``'s held-out split), cross-recording and synthetic-style sets 
 runs' models of the action; printed per action, set and combination: final >= 0.8 over the seeds
 and the mean over the seeds of the AUC own vs other. Measures whether two views of a take that
 fail on different takes would do better together before a model is built that way
-(docs/models-results.md, "Two views").
+(docs/models-results.md, "Two views"). ``--members K`` (or ``K_A,K_B``) keeps each ensemble's first K members (the
+ensemble of K trained from the same seeds: a member's training does not depend on how many follow it),
+to measure smaller views, which score faster.
 """
 
 from __future__ import annotations
@@ -30,18 +32,21 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--actions", default="away,past")
     ap.add_argument("--seeds", default="0,1,2,3")
     ap.add_argument("--data", default=str(REPO.parent / "shared" / "data"))
+    ap.add_argument("--members", default=None, help="keep each ensemble's first K members: K, or K_A,K_B per run")
     args = ap.parse_args(argv)
     import torch
 
     from lfo.capture.demos import load_captures
     from lfo.evaluate.heldout import demo_id
     from lfo.evaluate.metrics import auc
-    from lfo.models.progress import ProgressModel
+    from lfo.models.progress import ProgressEnsemble, ProgressModel
     from lfo.pipeline.stages.models import GeneralisationConfig, saved_progress_dir
     from lfo.synth.default_data import style_demos
 
     torch.set_num_threads(1)
     runs = [Path(r) for r in args.runs]
+    keep = [int(k) for k in str(args.members).split(",")] if args.members else [0, 0]
+    keep = keep * 2 if len(keep) == 1 else keep
     ecat = load_captures(Path(args.data) / "ecat").demos
     recordings = load_captures(Path(args.data) / "ecat_learning").demos
     g = GeneralisationConfig()
@@ -56,6 +61,9 @@ def main(argv: list[str]) -> int:
                 "synthetic-style": style_demos(g.styles, g.takes, seed)}
         for action in args.actions.split(","):
             models = [ProgressModel.load(saved_progress_dir(r / f"seed{seed}", action)) for r in runs]
+            for m, k in zip(models, keep):
+                if k and isinstance(m.net, ProgressEnsemble) and len(m.net.members) > k:
+                    m.net = (m.net.members[0] if k == 1 else ProgressEnsemble(list(m.net.members)[:k])).eval()
             for name, demos in sets.items():
                 own = [d for d in demos if d.action == action]
                 other = [d for d in demos if d.action != action]
