@@ -54,7 +54,6 @@ def main(argv: list[str]) -> dict:
     from lfo.models.datasets import split_by_demo
     from lfo.models.progress import train_progress
     from lfo.pipeline.commands import compose_config
-
     from lfo.pipeline.stages.models import features_of
 
     run_cfg = compose_config("train", ["task=around"])

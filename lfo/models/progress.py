@@ -52,6 +52,7 @@ from lfo.models.datasets import (
     split_by_demo,
 )
 from lfo.models.encoding import FeatureEncoder
+from lfo.models.members import mean_of, member_states
 from lfo.models.training import Batch, fit
 from lfo.models.views import ViewMax, ViewsEncoder, encoder_from_json, view_sets
 from lfo.utils.config import section
@@ -163,34 +164,19 @@ class ProgressEnsemble(nn.Module):
         self.sweep = members[0].sweep
 
     def forward(self, x: torch.Tensor, hc=None, last_only: bool = False, lengths: torch.Tensor | None = None):
-        states = _member_states(hc, len(self.members))
-        return _mean([member(x, state, last_only, lengths) for member, state in zip(self.members, states)])
+        states = member_states(hc, len(self.members))
+        return mean_of([member(x, state, last_only, lengths) for member, state in zip(self.members, states)])
 
     def forward_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None, last_only: bool = False):
         """:meth:`forward` of ``x = rows[index]``; the members share one :class:`~lfo.models.table_lstm.Plan`."""
         return _forward_rows(self, list(self.members), rows, index, hc, last_only)
 
 
-def _member_states(hc, k: int) -> list:
-    """Each member's recurrent state from an ensemble's (members' h / c side by side; the sweep shared)."""
-    if hc is None:
-        return [None] * k
-    parts = (hc[0].chunk(k, -1), hc[1].chunk(k, -1))
-    return [(parts[0][j], parts[1][j], *hc[2:]) for j in range(k)]
-
-
-def _mean(outs: list) -> tuple:
-    """An ensemble's output from its members' (logit, state): the logit of the mean progress, the states joined."""
-    p = torch.stack([torch.sigmoid(logit) for logit, _ in outs]).mean(0).clamp(1e-6, 1 - 1e-6)
-    rest = tuple(outs[-1][1][2:])
-    return torch.logit(p), (torch.cat([o[1][0] for o in outs], -1), torch.cat([o[1][1] for o in outs], -1), *rest)
-
-
 def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tensor, index: np.ndarray, hc,
                   last_only: bool):
     """``net.forward(rows[index])`` for one net (``members`` = [net]) or an ensemble, through the gate
     table where it applies, else through ``forward`` itself."""
-    states = _member_states(hc, len(members))
+    states = member_states(hc, len(members))
     inp, inp_index, sweep = members[0].rows_inputs(rows, index, hc)
     fast = table_lstm.run([m.lstm for m in members], inp, inp_index, [None if s is None else s[:2] for s in states],
                           outputs=not last_only)
@@ -198,7 +184,7 @@ def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tens
         return net(rows[torch.from_numpy(index)], hc, last_only)
     outs = [m.finish(y if y is not None else h[0][:, None], (h, c), sweep, None, last_only=False)
             for m, (y, h, c) in zip(members, fast)]
-    return outs[0] if len(members) == 1 else _mean(outs)
+    return outs[0] if len(members) == 1 else mean_of(outs)
 
 
 def build_net(enc: FeatureEncoder | ViewsEncoder, hyper: dict) -> nn.Module:

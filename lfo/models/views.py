@@ -27,6 +27,7 @@ import torch
 from torch import nn
 
 from lfo.models.encoding import FeatureEncoder
+from lfo.models.members import mean_of, member_states
 from lfo.utils.errors import InputError
 
 #: Joins the views' feature sets in a feature-set name: ``qual+qual_reld``.
@@ -183,17 +184,16 @@ class ViewMax(nn.Module):
         None where it does not apply. A view that sums the swept bearing reads it as one more column: the
         distinct rows are those of (the frame's row, each summing view's swept value)."""
         from lfo.models import table_lstm
-        from lfo.models.progress import _mean, _member_states
 
         groups = [_members(v) for v in self.views]
-        member_states = [_member_states(st, len(g)) for st, g in zip(states, groups)]
+        per_member = [member_states(st, len(g)) for st, g in zip(states, groups)]
         sweeps, keys, sizes, values = [], index.astype(np.int64), [], []
         for v, ((a, b), first) in enumerate(zip(self._columns(), (g[0] for g in groups))):
             if first.sweep is None:
                 sweeps.append(None)
                 continue
             turns = rows[:, a + first.sweep[0]] - rows[:, a + first.sweep[1]]
-            s = first.swept(turns[torch.from_numpy(index)], member_states[v][0])
+            s = first.swept(turns[torch.from_numpy(index)], per_member[v][0])
             found, which = np.unique((s.abs() / 8.0).numpy(), return_inverse=True)
             keys = keys * len(found) + which.reshape(index.shape)
             sweeps.append(s)
@@ -209,7 +209,7 @@ class ViewMax(nn.Module):
         for v, ((a, b), group) in enumerate(zip(self._columns(), groups)):
             cols = list(range(a, b)) + ([width + at] if sweeps[v] is not None else [])
             at += sweeps[v] is not None
-            for m, st in zip(group, member_states[v]):
+            for m, st in zip(group, per_member[v]):
                 lstms.append(m.lstm)
                 columns.append(torch.tensor(cols))
                 flat_states.append(None if st is None else st[:2])
@@ -222,7 +222,7 @@ class ViewMax(nn.Module):
             own = [m.finish(y if y is not None else h[0][:, None], (h, c), sweeps[v], None, last_only=False)
                    for m, (y, h, c) in zip(group, fast[j:j + len(group)])]
             j += len(group)
-            outs.append(own[0] if len(own) == 1 else _mean(own))
+            outs.append(own[0] if len(own) == 1 else mean_of(own))
         return outs
 
     def _columns(self) -> list[tuple[int, int]]:
