@@ -26,10 +26,9 @@ class NetworkConfig:
     #: networks per action, trained apart (own negatives, validation split, seed), progress averaged: a count,
     #: or {action: count} (every action listed, so one is set without ``+``; ``default`` for the unlisted).
     #: An action read through views (``model.features`` a+b, lfo.models.views) takes a list, one count per
-    #: view (a single count applies to each). Away and past: 2 on the start-measured view, 1 on ``qual``: 3
-    #: LSTMs to score, as before, and a higher final >= 0.8 than 3 + 3 (docs/models-results.md, "Two views built")
-    ensemble: Any = field(default_factory=lambda: {"closer": 3, "away": [2, 1], "next_to": 3, "past": [2, 1],
-                                                   "around": 3})
+    #: view (a single count applies to each). Away: 2 on ``qual_reld``, 1 on ``qual``: 3 LSTMs to score, as
+    #: before, and a higher final >= 0.8 than 3 + 3 (docs/models-results.md, "Two views built")
+    ensemble: Any = field(default_factory=lambda: {"closer": 3, "away": [2, 1], "next_to": 3, "past": 3, "around": 3})
     #: these actions' LSTMs also get the bearing swept round the static block (|sum of sector
     #: changes| / 8; qual/both); a list of actions, or true/false for every action
     sweep: Any = field(default_factory=lambda: ["around", "past"])
@@ -145,10 +144,11 @@ class ModelConfig:
     #: generalisation protocol over split seeds 0-3 (docs/models-results.md): closer keeps the table's
     #: compass without the start-relative distance (``qual``: cross-session 0.89, with ``reld`` 0.74);
     #: away without the yaw (``qual_reld``: the recordings 0.79 -> 0.82, the styles 0.76 -> 0.80); past
-    #: reads the scene turned to its start (``qual_start``: the recordings 0.68 -> 0.80); away and past also
-    #: through ``qual``, the larger progress kept (a+b, lfo.models.views: each view misses other takes)
+    #: reads the scene turned to its start (``qual_start``: the recordings 0.68 -> 0.80); away also through
+    #: ``qual``, the larger progress kept (a+b, lfo.models.views: each view misses other takes). Past through
+    #: both gained as much on the protocol but ranked people's grades of past worse (rho 0.82 -> 0.60)
     features: Dict[str, Optional[str]] = field(default_factory=lambda: {
-        "closer": "qual", "away": "qual_reld+qual", "next_to": None, "past": "qual_start+qual", "around": None})
+        "closer": "qual", "away": "qual_reld+qual", "next_to": None, "past": "qual_start", "around": None})
     test_fraction: float = 0.25  # held-out demonstrations per action (split by demonstration)
     val_fraction: float = 0.1  # of the rest, held back for the validation curve (logged, not trained on)
     all_actions: bool = False  # also train the other four progress models (full mean-final-progress matrix)

@@ -22,14 +22,14 @@ def test_the_defaults_are_the_sets_each_action_measured_best_on():
     run, chosen = _chosen([])
     assert run == "qual_reld_orient"
     assert chosen == {"closer": "qual", "away": "qual_reld+qual", "next_to": "qual_reld_orient",
-                      "past": "qual_start+qual", "around": "qual_reld_orient"}
+                      "past": "qual_start", "around": "qual_reld_orient"}
 
 
 def test_a_null_entry_follows_the_run_and_a_named_one_overrides_it():
     run, chosen = _chosen(["features=qual_start", "model.features.away=quant", "model.features.closer=null"])
     assert run == "qual_start"
     assert chosen["away"] == "quant" and chosen["closer"] == "qual_start" and chosen["next_to"] == "qual_start"
-    assert chosen["past"] == "qual_start+qual"
+    assert chosen["past"] == "qual_start"
 
 
 def test_an_unknown_set_is_refused_with_the_sets_it_could_be():
