@@ -5,12 +5,12 @@ takes that end nearer the other cube than the shared performer's (it learned his
 the ``qual_reld`` model (distance over the start distance) the takes that start far off and end
 only half as far again; each one's misses are the other's hits. Scored take by take over split
 seeds 0-3, the larger of the two final progresses raised away's final >= 0.8 from 0.45 / 0.82 /
-0.80 (in-performer / recordings / styles) to 0.65 / 0.83 / 0.84, and past's (``qual`` and
-``qual_start``) from 0.88 / 0.80 / 0.84 to 0.96 / 0.85 / 0.93, the AUC unchanged
-(docs/models-results.md, "Two views"). The max, not the mean: a view that has not seen this
-kind of take reads it low, and a mean would pull the one that knows it down.
+0.80 (in-performer / recordings / styles) to 0.75 / 0.88 / 0.93 (2 + 1 members), the AUC unchanged
+(docs/models-results.md, "Two views built"); past's (``qual_start+qual``) rose as much but ranked
+people's grades worse, so past keeps one view. The max, not the mean: a view that has not seen
+this kind of take reads it low, and a mean would pull the one that knows it down.
 
-A views model is a feature set ``"a+b"`` (``model.features.away=qual+qual_reld``):
+A views model is a feature set ``"a+b"`` (``model.features.away=qual_reld+qual``):
 
 - :class:`ViewsEncoder`: each view's own normalised columns side by side; a set whose columns
   another view's set holds (:func:`lfo.features.encode.shared_columns`) is not extracted again.

@@ -225,6 +225,26 @@ def test_distinct_rows_of_every_distinct_set_over_more_than_a_chunk(feature_set)
     assert rows.shape[1] == len(feature_names(feature_set, params)) != len(feature_names(feature_set))
 
 
+def test_several_sets_of_one_batch_are_each_sets_distinct_rows():
+    """extract_distinct_sets shares the frames and the motion symbols between the sets (over two chunks,
+    continued from a prefix); each set's rows and index are exactly what extract_distinct gives it alone."""
+    from lfo.features.encode import extract_distinct_sets
+
+    poses = random_walks(60, 101, seed=13)
+    poses[:, :, 0, 2] = np.linspace(0, 1.2, 101)
+    moving = np.arange(60) % 2
+    params = QSRParams(mos=0.004)
+    sets = list(DISTINCT_SETS)
+    kwargs = {"block_size": 0.05, "params": params, "prev": poses[:, 0], "start": poses[:, 0] * 0.9}
+    together = extract_distinct_sets(poses[:, 1:], moving, sets, **kwargs)
+    for fs, (rows, index) in zip(sets, together):
+        alone_rows, alone_index = extract_distinct(poses[:, 1:], moving, feature_set=fs, **kwargs)
+        np.testing.assert_array_equal(rows, alone_rows)
+        np.testing.assert_array_equal(index, alone_index)
+    with pytest.raises(InputError, match="'both' has continuous columns"):
+        extract_distinct_sets(poses, moving, ["qual", "both"])
+
+
 def test_distinct_rows_refuse_the_sets_with_continuous_columns():
     for feature_set in ("quant", "both"):
         with pytest.raises(InputError) as err:
