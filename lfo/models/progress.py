@@ -189,7 +189,8 @@ def _forward_rows(net: nn.Module, members: list["ProgressNet"], rows: torch.Tens
 
 def build_net(enc: FeatureEncoder | ViewsEncoder, hyper: dict) -> nn.Module:
     """The network ``hyper`` (a model.json's resolved settings, ``sweep`` a bool) describes for
-    ``enc``'s columns: one :class:`ProgressNet`, or a :class:`ProgressEnsemble` of ``ensemble``."""
+    ``enc``'s columns: one :class:`ProgressNet`, a :class:`ProgressEnsemble` of ``ensemble``, or for a
+    views encoder a :class:`~lfo.models.views.ViewMax` of one of those per view (``hyper["views"]``)."""
     if "views" in hyper:  # one network per view, each on its own columns (lfo.models.views)
         return ViewMax([build_net(e, {**FILE_DEFAULTS, **h}) for e, h in zip(enc.views, hyper["views"])], enc.widths)
 
@@ -230,7 +231,8 @@ def ensemble_size(setting, action: str, views: int = 1) -> int | list[int]:
         counts = list(k)
         if len(counts) != views or views == 1:
             raise InputError(f"ensemble of {action}: {len(counts)} counts for a feature set of {views} view(s); "
-                             "a list gives one count per view of a set like qual_reld+qual")
+                             f"a list gives one count per view of a set like qual_reld+qual "
+                             f"(one view: model.network.ensemble.{action}=3)")
     else:
         counts = [k] * views
     try:
