@@ -4,7 +4,8 @@
 ``python scripts/two_views.py --runs A B [--actions away,past] [--seeds 0,1,2,3] [--members K]``
 
 ``A`` and ``B`` are ``scripts/generalisation.py --out`` folders of the same split seeds that differ in
-an action's feature set (e.g. the defaults, and ``model.features.away=qual``). Every take of the
+an action's feature set (e.g. ``model.features.away=qual_reld model.network.ensemble.away=3`` and the
+same with ``qual``: one view each, where the default reads away through both). Every take of the
 in-performer (``A``'s held-out split), cross-recording and synthetic-style sets is scored by both
 runs' models of the action; printed per action, set and combination: final >= 0.8 over the seeds
 and the mean over the seeds of the AUC own vs other. Measures whether two views of a take that
