@@ -57,7 +57,24 @@ def check(cfg: DictConfig) -> str:
     if cfg.task is None:
         raise InputError(f"task=<action> is required: one of {', '.join(ACTIONS)} (or pipeline=events for the "
                          "event slot model)")
+    check_features(cfg)
     return str(cfg.task.name)
+
+
+def check_features(cfg: DictConfig) -> None:
+    """Every action's feature set (views too) and its ensemble counts, checked before anything is written:
+    a bad ``model.features.away=qual+qaul`` is refused without leaving a half-made artifacts folder."""
+    from lfo.core.actions import ACTIONS
+    from lfo.features.encode import check_set
+    from lfo.models.config import model_config
+    from lfo.models.progress import ensemble_size
+    from lfo.models.views import view_sets
+    from lfo.pipeline.stages.models import features_of
+
+    check_set(str(cfg.features))
+    model = model_config(OmegaConf.to_object(cfg.model))
+    for action in ACTIONS:
+        ensemble_size(model.network.ensemble, action, len(view_sets(features_of(model, action, cfg.features))))
 
 
 def train(cfg: DictConfig, multirun: bool = False) -> dict:

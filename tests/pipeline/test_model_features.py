@@ -47,3 +47,17 @@ def test_views_are_named_with_a_plus_and_each_view_is_checked():
         features_of(model_config({"features": {"away": "qual+qual_typo"}}), "away", "qual")
     with pytest.raises(InputError, match="named twice"):
         features_of(model_config({"features": {"away": "qual+qual"}}), "away", "qual")
+
+
+@pytest.mark.parametrize("override, message", [
+    ("model.features.away=qual+qaul", "unknown feature set 'qaul'"),
+    ("model.features.away=qual", "ensemble of away: 2 counts for a feature set of 1 view"),
+    ("features=qual+qual_reld", "unknown feature set 'qual\\+qual_reld'"),  # the classifier reads one set
+])
+def test_lfo_train_refuses_a_bad_feature_setting_before_writing_anything(tmp_path, override, message):
+    from lfo.pipeline.train import train
+
+    cfg = compose_config("train", ["task=away", "stage=models", f"artifacts={tmp_path / 'art'}", override])
+    with pytest.raises(InputError, match=message):
+        train(cfg)
+    assert not (tmp_path / "art").exists()
