@@ -79,17 +79,17 @@ def main(argv: list[str]) -> dict:
                 "action": action, "seconds": round(time.perf_counter() - t0, 2), "epochs": hist["epochs"],
                 "best_epoch": hist["best_epoch"], "stopped": hist["stopped"], "target_s": 120}
         setups.append(_setup(model, demos, features))
-    times = {s["features"]: {"extend": [], "features": [], "lstm": [], "dense": []} for s in setups}
+    times = [{"extend": [], "features": [], "lstm": [], "dense": []} for _ in setups]  # per action, in order
     for _ in range(args.reps):  # interleaved, so that a slow spell of the shared machine hits every figure alike
-        for s in setups:
-            _time_once(s, times[s["features"]])
+        for s, t in zip(setups, times):
+            _time_once(s, t)
 
     def ms(values):
         return round(1000 * statistics.median(values), 2) if values else None
 
     by_action = {}
-    for action, s in zip(actions, setups):
-        t, model = times[s["features"]], s["model"]
+    for action, s, t in zip(actions, setups, times):
+        model = s["model"]
         by_action[action] = {
             "median_ms": ms(t["extend"]), "min_ms": round(1000 * min(t["extend"]), 2), "target_ms": 50,
             "features_median_ms": ms(t["features"]), "lstm_median_ms": ms(t["lstm"]),
@@ -97,7 +97,7 @@ def main(argv: list[str]) -> dict:
             "dense_over_extend": round(statistics.median(t["dense"]) / statistics.median(t["extend"]), 2),
             "hidden": model.hyper["hidden"], "ensemble": model.hyper["ensemble"], "feature_set": s["features"],
             "features": model.encoder.dim,
-            "over_first_action": round(statistics.median(t["extend"]) / statistics.median(times[setups[0]["features"]]["extend"]), 2),
+            "over_first_action": round(statistics.median(t["extend"]) / statistics.median(times[0]["extend"]), 2),
         }
     out["inference_1000x20"] = by_action[actions[0]]
     if "train_by_action" in out:

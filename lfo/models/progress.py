@@ -111,13 +111,19 @@ class ProgressNet(nn.Module):
         """:meth:`inputs` for ``x = rows[index]``, as (distinct input rows, index, swept sum per frame or None)."""
         if self.sweep is None:
             return rows, index, None
-        turns = rows[:, self.sweep[0]] - rows[:, self.sweep[1]]
-        s = self.swept(turns[torch.from_numpy(index)], hc)
-        swept, which = np.unique((s.abs() / 8.0).numpy(), return_inverse=True)
-        pairs, index = np.unique(index * len(swept) + which.reshape(index.shape), return_inverse=True)
+        s, swept, which = self.swept_rows(rows, index, hc)
+        pairs, index = np.unique(index * len(swept) + which, return_inverse=True)
         base, extra = np.divmod(pairs, len(swept))
         joined = torch.cat([rows[torch.from_numpy(base)], torch.from_numpy(swept[extra])[:, None]], dim=1)
         return joined, index.reshape(s.shape), s
+
+    def swept_rows(self, rows: torch.Tensor, index: np.ndarray, hc=None) -> tuple[torch.Tensor, np.ndarray, np.ndarray]:
+        """For ``x = rows[index]`` of a net that sums the sweep: (the sectors swept per frame (N, T), the
+        distinct values of the extra input ``|sweep| / 8``, which of them each frame has (N, T))."""
+        turns = rows[:, self.sweep[0]] - rows[:, self.sweep[1]]
+        s = self.swept(turns[torch.from_numpy(index)], hc)
+        values, which = np.unique((s.abs() / 8.0).numpy(), return_inverse=True)
+        return s, values, which.reshape(index.shape)
 
     def inputs(self, x: torch.Tensor, hc=None) -> tuple[torch.Tensor, torch.Tensor | None]:
         """The LSTM's input (the features, plus the swept bearing if the net sums it) and that sum per frame."""

@@ -192,10 +192,8 @@ class ViewMax(nn.Module):
             if first.sweep is None:
                 sweeps.append(None)
                 continue
-            turns = rows[:, a + first.sweep[0]] - rows[:, a + first.sweep[1]]
-            s = first.swept(turns[torch.from_numpy(index)], per_member[v][0])
-            found, which = np.unique((s.abs() / 8.0).numpy(), return_inverse=True)
-            keys = keys * len(found) + which.reshape(index.shape)
+            s, found, which = first.swept_rows(rows[:, a:b], index, per_member[v][0])
+            keys = keys * len(found) + which
             sweeps.append(s)
             sizes.append(len(found))
             values.append(found)
