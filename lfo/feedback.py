@@ -35,6 +35,7 @@ def main(cfg) -> int:
     from lfo.review.store import Store
 
     action = parse_action(cfg.task.action)
+    success_knot(cfg)  # checked before anything is read
     if cfg.ratings is not None:
         return from_ratings(cfg, action)
     db = Path(str(cfg.db)).expanduser().resolve()
@@ -62,7 +63,8 @@ def main(cfg) -> int:
         per_rater=None if cfg.per_rater is None else int(cfg.per_rater), objective=str(cfg.objective),
         data=None if cfg.data is None else str(cfg.data),
         grade_options={"epochs": int(cfg.grade_epochs), "rank_weight": float(cfg.rank_weight),
-                       "point_weight": float(cfg.point_weight), "full_at": float(cfg.full_at)})
+                       "point_weight": float(cfg.point_weight), "full_at": float(cfg.full_at),
+                       "success": success_knot(cfg)})
     learnt = (f"{res.graded} graded clips learnt by their grades ({res.marked} marked steps as negatives)"
               if res.objective == "grades" else
               f"{res.positives} positives, {res.negatives} negatives ({res.marked} from marked steps)")
@@ -72,6 +74,21 @@ def main(cfg) -> int:
           f"{res.experiment!r} ({res.pairs} pairs) queued in {db}")
     print(json.dumps({"model": str(res.model_dir), "clips": str(res.clips_dir), "experiment": res.experiment}))
     return 0
+
+
+def success_knot(cfg) -> tuple[float, float] | None:
+    """``success=[GRADE, PROGRESS]``: the knot of the grade-to-level map, checked (a grade inside
+    0..full_at, a progress inside 0..1), or None for the linear map."""
+    if cfg.success is None:
+        return None
+    try:
+        grade, progress = (float(v) for v in cfg.success)
+    except (TypeError, ValueError):
+        raise InputError(f"success={cfg.success!r}: expected [GRADE, PROGRESS], e.g. success=[7,0.8]") from None
+    if not (0.0 < grade < float(cfg.full_at) and 0.0 < progress < 1.0):
+        raise InputError(f"success={[grade, progress]}: the grade must lie inside 0..full_at ({cfg.full_at}) "
+                         "and the progress inside 0..1")
+    return grade, progress
 
 
 def from_ratings(cfg, action: str) -> int:
@@ -85,7 +102,7 @@ def from_ratings(cfg, action: str) -> int:
         Path(str(cfg.ratings)).expanduser().resolve(), action, artifacts,
         data=None if cfg.data is None else str(cfg.data), epochs=int(cfg.grade_epochs), lr=float(cfg.lr),
         rank_weight=float(cfg.rank_weight), point_weight=float(cfg.point_weight), full_at=float(cfg.full_at),
-        seed=int(cfg.seed),
+        success=success_knot(cfg), seed=int(cfg.seed),
         render=bool(cfg.render), render_options={"agent": agent_name, "params": params, "view": cfg.view or "topdown",
                                                  "sim": str(cfg.sim), "inset": bool(cfg.inset), "width": int(cfg.width),
                                                  "height": int(cfg.height), "time_budget": cfg.time_budget})

@@ -41,7 +41,8 @@ def set_figures(model, sets: dict) -> dict:
     for name, demos in sets.items():
         f = gen.figures({model.action: model}, None, demos)["actions"].get(model.action)
         if f:
-            out[name] = {"final_ge_0.8": f["final_ge_0.8"], "auc_other": f["auc_other"]}
+            out[name] = {"final_ge_0.8": f["final_ge_0.8"], "final_ge_0.8_rule_1": f["final_ge_0.8_rule_1"],
+                         "auc_other": f["auc_other"]}
     return out
 
 
@@ -104,6 +105,8 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--rank-weight", type=float, default=None)
     ap.add_argument("--point-weight", type=float, default=None)
     ap.add_argument("--full-at", type=float, default=None, help="mean grade whose final-progress target is 1")
+    ap.add_argument("--success", default=None,
+                    help="GRADE,PROGRESS: the knot of the grade-to-level map (e.g. 7,0.8; default linear)")
     ap.add_argument("--recordings", default=str(REPO.parent / "shared/data/ecat_learning"),
                     help="the 15-class recordings (cross-recording set of the generalisation table; '' = none)")
     ap.add_argument("--styles", type=int, default=4, help="synthetic-style takes per action and style (0 = none)")
@@ -112,6 +115,9 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--guard-styles", type=int, default=0,
                     help="scripted-style takes per action and style the guard also watches, under its own "
                          "seed (default 0: the replayed captures only)")
+    ap.add_argument("--guard-figures", default=None,
+                    help="comma-separated figures the guard holds on the replayed captures (default: "
+                         "final_ge_0.8_fraction,auc_other,auc_reversed)")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -129,6 +135,7 @@ def main(argv: list[str]) -> dict:
                 "rank_weight": gf.RANK_WEIGHT if args.rank_weight is None else args.rank_weight,
                 "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight,
                 "full_at": args.full_at or gf.FULL_AT,
+                "success": tuple(float(v) for v in args.success.split(",")) if args.success else None,
                 "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard)}
     ratings = load_ratings(args.ratings)
     captures = load_demonstrations(args.data, 0)[1].demos
@@ -144,6 +151,8 @@ def main(argv: list[str]) -> dict:
         sets["synthetic-style"] = style_demos(sorted(STYLES), args.styles, 0)
     watched = args.guard_styles > 0 and settings["guard"] is not None
     settings["styles"] = gf.guard_styles(args.guard_styles) if watched else []
+    if args.guard_figures:
+        settings["figures"] = tuple(f.strip() for f in args.guard_figures.split(","))
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()
@@ -187,11 +196,16 @@ def main(argv: list[str]) -> dict:
             md += f"| {a} | " + " | ".join(f"{ch[k]:+.3f}" if k in ch else "—" for k in gf.HELD_OUT_KEYS) + " |\n"
         if result["generalisation_change"]:
             md += ("\nChange of the generalisation table's figures after the update (mean over folds):\n\n"
-                   "| | set | takes of the action | final >= 0.8 | AUC vs other |\n|---|---|---|---|---|\n")
+                   "| | set | takes of the action (the rule grades 1) | final >= 0.8 | on those the rule grades 1 "
+                   "| AUC vs other |\n|---|---|---|---|---|---|\n")
+            from lfo.evaluate.rules import evaluate
+
             for a, by_set in result["generalisation_change"].items():
                 for n, ch in by_set.items():
-                    own = sum(d.action == a for d in sets[n])
-                    md += (f"| {a} | {n} | {own} | {ch.get('final_ge_0.8', float('nan')):+.3f} | "
+                    own = [d for d in sets[n] if d.action == a]
+                    done = sum(evaluate(d, a) >= 1.0 for d in own)
+                    md += (f"| {a} | {n} | {len(own)} ({done}) | {ch.get('final_ge_0.8', float('nan')):+.3f} | "
+                           f"{ch.get('final_ge_0.8_rule_1', float('nan')):+.3f} | "
                            f"{ch.get('auc_other', float('nan')):+.3f} |\n")
         md += ("\nShare of the update the forgetting guard let through (mean over folds): "
                + ", ".join(f"{a} {v:.2f}" for a, v in result["guard_share"].items()) + "\n")

@@ -88,10 +88,22 @@ def save_next_version(model: ProgressModel, model_dir: str | os.PathLike, out_ro
     return folder
 
 
+def grade_levels(means, full_at: float = 10.0, success: tuple[float, float] | None = None) -> list[float]:
+    """The final progress each mean grade (0..10) is pulled to: linear up to ``full_at`` (= 1),
+    or, with ``success = (grade, progress)``, piecewise linear through that knot, so that the grade
+    people call a success lands on the progress the takes count as done (7 -> 0.8)."""
+    xs, ys = [0.0, full_at], [0.0, 1.0]
+    if success:
+        xs.insert(1, float(success[0]))
+        ys.insert(1, float(success[1]))
+    return [float(np.interp(m, xs, ys)) for m in means]
+
+
 def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demonstration], *,
                           negatives: list[Demonstration] = (), epochs: int = 8, lr: float = 1e-3,
                           rank_weight: float = 1.0, point_weight: float = 0.0, full_at: float = 10.0,
-                          seed: int = 0, progress_bar: bool = False) -> dict:
+                          success: tuple[float, float] | None = None, seed: int = 0,
+                          progress_bar: bool = False) -> dict:
     """Fine-tune ``model`` in place: the pairwise grade objective (:mod:`lfo.models.ranking`) on
     ``graded`` (:class:`~lfo.models.ranking.Graded`) plus, weighted 1, the ordinary objective on
     the ``replay`` demonstrations' sequences and on ``negatives`` (e.g. "went wrong at step k"
@@ -110,7 +122,7 @@ def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demon
 
     # the level final progress is pulled to: the mean grade (0..10) over ``full_at``, capped at 1, so a
     # demonstration graded ``full_at`` or more counts as performed in full (as the captures' takes do)
-    level = torch.tensor([min(1.0, g.mean / full_at) for g in graded], dtype=torch.float32)
+    level = torch.tensor(grade_levels([g.mean for g in graded], full_at, success), dtype=torch.float32)
 
     def loss(net, batch):
         out = progress_loss(net, batch) + rank_weight * pairwise(net)

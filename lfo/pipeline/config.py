@@ -221,6 +221,8 @@ class FeedbackConfig:
     rank_weight: float = 0.25  # the grade objective: weight of the pairwise (Bradley-Terry) term
     point_weight: float = 2.0  # the grade objective: weight of final progress against the mean grade
     full_at: float = 10.0  # the grade objective: the mean grade (0..10) whose final-progress target is 1
+    success: Optional[list] = None  # the grade objective: [grade, progress] knot of the grade-to-level map
+    #   (e.g. [7, 0.8]: a mean grade of 7 is pulled to final progress 0.8); null = linear
 
 
 @dataclass

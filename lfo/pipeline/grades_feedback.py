@@ -59,7 +59,8 @@ def training_data(artifacts: Path, data: str | None) -> str | None:
 
 
 #: The held-out figures that must not drop (docs/models.md: "not more than 0.02").
-HELD_OUT_KEYS = ("spearman_median", "final_ge_0.8_fraction", "auc_other", "auc_reversed", "voc_median", "gap_rule")
+HELD_OUT_KEYS = ("spearman_median", "final_ge_0.8_fraction", "final_ge_0.8_fraction_rule_1", "auc_other",
+                 "auc_reversed", "voc_median", "gap_rule")
 
 
 def split_replay(artifacts: Path, demos: list) -> tuple[list, list]:
@@ -99,7 +100,7 @@ def guard_styles(takes: int, seed: int = GUARD_STYLE_SEED) -> list:
 
 
 def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, styles: list | None = None,
-                   **settings) -> dict:
+                   figures: tuple[str, ...] = GUARDED, **settings) -> dict:
     """:func:`lfo.models.update.fine_tune_with_grades`, then the forgetting guard; the history,
     with the guard's ``{"share", "before", "after"}``.
 
@@ -117,7 +118,7 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     from lfo.models.update import fine_tune_with_grades
 
     old = copy.deepcopy(model.net.state_dict())
-    base = guard_figures(model, replay, styles) if guard is not None else None
+    base = guard_figures(model, replay, styles, figures) if guard is not None else None
     hist = fine_tune_with_grades(model, graded, replay, **settings)
     if base is None:
         return hist
@@ -125,7 +126,7 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     for share in MIXES:
         model.net.load_state_dict({k: (1 - share) * old[k] + share * new[k] if old[k].is_floating_point() else new[k]
                                    for k in old})
-        now = guard_figures(model, replay, styles)
+        now = guard_figures(model, replay, styles, figures)
         if all(now[k] >= base[k] - guard for k in base):
             break
     model.net.eval()
@@ -133,24 +134,24 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     return hist
 
 
-def guard_figures(model, replay: list, styles: list | None) -> dict:
+def guard_figures(model, replay: list, styles: list | None, figures: tuple[str, ...] = GUARDED) -> dict:
     """The guarded figures: :data:`GUARDED` on ``replay``, and ``styles/final_ge_0.8`` and
     ``styles/auc_other`` (the generalisation table's) on ``styles`` where it holds the action's takes."""
     from lfo.evaluate import generalisation as gen
 
-    out = _guarded(model, replay)
+    out = _guarded(model, replay, figures)
     if styles:
         f = gen.figures({model.action: model}, None, styles)["actions"].get(model.action) or {}
         out.update({f"styles/{k}": float(f[k]) for k in ("final_ge_0.8", "auc_other") if f.get(k) is not None})
     return out
 
 
-def _guarded(model, demos: list) -> dict:
+def _guarded(model, demos: list, figures: tuple[str, ...] = GUARDED) -> dict:
     from lfo.evaluate.heldout import progress_metrics
 
     model.net.eval()
     m = progress_metrics(model, demos)
-    return {k: float(m[k]) for k in GUARDED if m.get(k) is not None}
+    return {k: float(m[k]) for k in figures if m.get(k) is not None}
 
 
 def held_out_figures(model, test: list) -> dict | None:
@@ -174,7 +175,8 @@ def graded(ratings, scale: tuple[float, float] = (0.0, 10.0)) -> list:
 
 def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, data: str | None = None,
                         epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
-                        point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT, seed: int = 0,
+                        point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT,
+                        success: tuple[float, float] | None = None, seed: int = 0,
                         guard: float | None = GUARD, render: bool = False,
                         render_options: dict | None = None, progress_bar: bool = True) -> GradesFeedback:
     """The update (see the module docstring); every input is checked before the model is loaded."""
@@ -201,8 +203,8 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     before = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_before = held_out_figures(model, test)
     hist = guarded_update(model, graded(mine, ratings.scale), replay, guard=guard, epochs=epochs, lr=lr,
-                          rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, seed=seed,
-                          progress_bar=progress_bar)
+                          rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, success=success,
+                          seed=seed, progress_bar=progress_bar)
     after = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
     parent = model.version
@@ -213,7 +215,8 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     write_json(folder / "feedback.json", {"format": "lfo.grades-feedback/1", "action": model.action,
                                           "parent": parent, "version": tag, "ratings": len(mine),
                                           "settings": {"epochs": epochs, "lr": lr, "rank_weight": rank_weight,
-                                                       "point_weight": point_weight, "full_at": full_at, "seed": seed,
+                                                       "point_weight": point_weight, "full_at": full_at,
+                                                       "success": list(success) if success else None, "seed": seed,
                                                        "guard": guard},
                                           "guard": hist.get("guard"),
                                           "in_sample": {"before": before, "after": after},

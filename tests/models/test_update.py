@@ -52,3 +52,18 @@ def test_a_performed_trajectory_ramps_to_one_at_its_last_frame_at_the_models_spe
         (seq,) = rated_sequences([d], [], speed)
         assert len(seq.target) == len(d.poses(speed=speed))
         assert seq.target[-1] == 1.0 and seq.target[0] == 0.0 and np.all(np.diff(seq.target) >= 0)
+
+
+def test_grade_levels_are_linear_by_default_and_pass_through_the_success_knot():
+    """Without a knot a grade g is pulled to g / full_at (capped at 1); with ``success=(7, 0.8)`` the
+    grade people call a success lands on 0.8, the level the takes count as done, and the map stays
+    monotone and piecewise linear on either side of the knot."""
+    from lfo.models.update import grade_levels
+
+    assert grade_levels([0, 5, 10, 12]) == pytest.approx([0.0, 0.5, 1.0, 1.0])
+    assert grade_levels([4, 8], full_at=8) == pytest.approx([0.5, 1.0])
+    knot = grade_levels([0, 3.5, 7, 8.5, 10], success=(7, 0.8))
+    assert knot == pytest.approx([0.0, 0.4, 0.8, 0.9, 1.0])
+    grid = grade_levels(np.linspace(0, 10, 41), success=(7, 0.8))
+    assert np.all(np.diff(grid) > 0)
+    assert grade_levels([7], success=(7, 0.8))[0] > grade_levels([7])[0]  # the knot raises a 7 above 0.7

@@ -67,3 +67,21 @@ def test_the_guard_styles_are_not_the_generalisation_tables():
     assert len(guard) == len(table) == 4 * 5 * len(STYLES)
     starts = {tuple(map(tuple, d.start)) for d in table}
     assert not starts & {tuple(map(tuple, d.start)) for d in guard}
+
+
+def test_the_guard_holds_the_figures_it_is_told_to(model_and_takes):
+    """``figures`` picks what the guard measures and holds; the held-out figures include final
+    progress on the takes the action's rule grades 1 (a partial take may rightly drop)."""
+    from lfo.pipeline.grades_feedback import HELD_OUT_KEYS, guarded_update, held_out_figures
+
+    base_model, demos = model_and_takes
+    figures = ("final_ge_0.8_fraction_rule_1", "auc_other")
+    model = copy.deepcopy(base_model)
+    settings = {"epochs": 4, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0,
+                "success": (7.0, 0.8), "seed": 0}
+    hist = guarded_update(model, _contradicting(demos), demos, guard=0.02, figures=figures, **settings)
+    g = hist["guard"]
+    assert set(g["before"]) == set(figures) == set(g["after"])
+    assert all(g["after"][k] >= g["before"][k] - 0.02 for k in figures), g
+    held = held_out_figures(base_model, demos)
+    assert "final_ge_0.8_fraction_rule_1" in HELD_OUT_KEYS and 0.0 <= held["final_ge_0.8_fraction_rule_1"] <= 1.0

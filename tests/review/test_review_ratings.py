@@ -101,6 +101,7 @@ def test_feedback_learns_the_grades_into_a_new_version(tmp_path, study):
     new = ProgressModel.load(artifacts / "progress" / "v2")
     report = json.loads((artifacts / "progress" / "v2" / "feedback.json").read_text())
     assert new.version == "v2" and report["ratings"] == 10 and report["parent"] == "v1"
+    assert report["settings"]["success"] is None  # the linear grade-to-level map unless success= is given
     rho_old = spearman(old.final_progress(study["demos"]), study["truth"])
     rho_new = spearman(new.final_progress(study["demos"]), study["truth"])
     assert rho_new > max(rho_old + 0.1, 0.6), (rho_old, rho_new)
@@ -114,6 +115,16 @@ def test_feedback_learns_the_grades_into_a_new_version(tmp_path, study):
                              f"trajectories={_trajectories(tmp_path, study)}"], capture_output=True, text=True,
                             cwd=tmp_path, timeout=300)
     assert json.loads(newest.stdout)["model_version"] == "v2"
+
+
+@pytest.mark.parametrize("knot", ["[7]", "[7,1.5]", "[12,0.8]", "[a,b]"])
+def test_a_bad_success_knot_is_refused_before_anything_is_read(tmp_path, knot):
+    run = subprocess.run([sys.executable, "-m", "lfo.feedback", "task=around", f"ratings={tmp_path / 'none.json'}",
+                          f"success={knot}", f"artifacts={tmp_path / 'a'}"], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=300)
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1 and "success=" in lines[0], run.stderr
+    assert not (tmp_path / "a").exists()
 
 
 def _grades(study):
