@@ -108,7 +108,7 @@ def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demon
     ``graded`` (:class:`~lfo.models.ranking.Graded`) plus, weighted 1, the ordinary objective on
     the ``replay`` demonstrations' sequences and on ``negatives`` (e.g. "went wrong at step k"
     parts, target 0), and, weighted ``point_weight``, final progress against the mean grade
-    (grades on 0..10; ``full_at`` and above = 1). Returns the training history."""
+    (grades on 0..10, mapped by :func:`grade_levels`). Returns the training history."""
     from lfo.models.ranking import PairwiseLoss
 
     rng = np.random.default_rng(seed)
@@ -120,8 +120,8 @@ def fine_tune_with_grades(model: ProgressModel, graded: list, replay: list[Demon
     pairwise = PairwiseLoss(list(graded), model.encoder, model.speed)
     import torch
 
-    # the level final progress is pulled to: the mean grade (0..10) over ``full_at``, capped at 1, so a
-    # demonstration graded ``full_at`` or more counts as performed in full (as the captures' takes do)
+    # the level final progress is pulled to: a demonstration graded ``full_at`` or more counts as performed
+    # in full (as the captures' takes do); below, linear, or through the ``success`` knot
     level = torch.tensor(grade_levels([g.mean for g in graded], full_at, success), dtype=torch.float32)
 
     def loss(net, batch):
