@@ -91,6 +91,19 @@ def mean_tables(tables: list[dict]) -> dict:
     return out
 
 
+def success_knot(ap: argparse.ArgumentParser, text: str | None, full_at: float) -> tuple[float, float] | None:
+    """``--success GRADE,PROGRESS`` as a knot inside 0..full_at x 0..1 (lfo.feedback's ``success=``), or None."""
+    if not text:
+        return None
+    try:
+        grade, progress = (float(v) for v in text.split(","))
+    except ValueError:
+        ap.error(f"--success {text!r}: expected GRADE,PROGRESS, e.g. 7,0.8")
+    if not (0.0 < grade < full_at and 0.0 < progress < 1.0):
+        ap.error(f"--success {text!r}: the grade must lie inside 0..{full_at:g} and the progress inside 0..1")
+    return grade, progress
+
+
 def main(argv: list[str]) -> dict:
     ap = argparse.ArgumentParser(prog="grades_cv.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("--artifacts", required=True, help="folder with <action>/progress models (lfo.train's artifacts/)")
@@ -135,8 +148,13 @@ def main(argv: list[str]) -> dict:
                 "rank_weight": gf.RANK_WEIGHT if args.rank_weight is None else args.rank_weight,
                 "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight,
                 "full_at": args.full_at or gf.FULL_AT,
-                "success": tuple(float(v) for v in args.success.split(",")) if args.success else None,
+                "success": success_knot(ap, args.success, args.full_at or gf.FULL_AT),
                 "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard)}
+    if args.guard_figures:
+        try:
+            settings["figures"] = gf.checked_figures(f.strip() for f in args.guard_figures.split(","))
+        except ValueError as e:
+            ap.error(f"--guard-figures: {e}")
     ratings = load_ratings(args.ratings)
     captures = load_demonstrations(args.data, 0)[1].demos
     sets = {}
@@ -151,8 +169,6 @@ def main(argv: list[str]) -> dict:
         sets["synthetic-style"] = style_demos(sorted(STYLES), args.styles, 0)
     watched = args.guard_styles > 0 and settings["guard"] is not None
     settings["styles"] = gf.guard_styles(args.guard_styles) if watched else []
-    if args.guard_figures:
-        settings["figures"] = tuple(f.strip() for f in args.guard_figures.split(","))
     seeds = [int(s) for s in args.seeds.split(",")]
     actions = [a.strip() for a in args.actions.split(",")]
     t0 = time.perf_counter()

@@ -99,6 +99,16 @@ def guard_styles(takes: int, seed: int = GUARD_STYLE_SEED) -> list:
     return style_demos(sorted(STYLES), takes, seed)
 
 
+def checked_figures(figures) -> tuple[str, ...]:
+    """``figures`` as a tuple of held-out figures (:data:`HELD_OUT_KEYS`). A misspelt name would
+    measure nothing, and a guard holding nothing lets the whole update through."""
+    figures = tuple(figures)
+    unknown = [f for f in figures if f not in HELD_OUT_KEYS]
+    if unknown or not figures:
+        raise ValueError(f"guard figures {unknown or '(none)'}: expected some of {', '.join(HELD_OUT_KEYS)}")
+    return figures
+
+
 def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, styles: list | None = None,
                    figures: tuple[str, ...] = GUARDED, **settings) -> dict:
     """:func:`lfo.models.update.fine_tune_with_grades`, then the forgetting guard; the history,
@@ -117,6 +127,7 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
 
     from lfo.models.update import fine_tune_with_grades
 
+    figures = checked_figures(figures)
     old = copy.deepcopy(model.net.state_dict())
     base = guard_figures(model, replay, styles, figures) if guard is not None else None
     hist = fine_tune_with_grades(model, graded, replay, **settings)
