@@ -6,8 +6,9 @@
 [--guard 0.02] [--guard-styles 0] [--recordings ../shared/data/ecat_learning] [--styles 4]``
 
 For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
-(shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, version
-``--version``, default the newest) is fine-tuned on the other folds' grades exactly as
+(shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, or in one
+models-stage folder such as ``scripts/generalisation.py``'s ``seed0/`` its ``others/<action>/progress``;
+version ``--version``, default the newest) is fine-tuned on the other folds' grades exactly as
 ``lfo.feedback ratings=`` does (:func:`lfo.models.update.fine_tune_with_grades`, replaying the
 training captures ``--data``), and the held-out fold's final progress is read before and after.
 The held-out predictions of all folds make one table per seed (per action and pooled: Spearman
@@ -91,6 +92,21 @@ def mean_tables(tables: list[dict]) -> dict:
     return out
 
 
+def model_folders(artifacts: Path, action: str) -> tuple[Path, Path]:
+    """(the action's progress-model folder, the folder whose ``metrics.json`` holds its split):
+    ``artifacts/<action>/`` as ``lfo.train`` writes it per task, or else one models-stage folder
+    holding every action (``scripts/generalisation.py``'s ``seed<k>/``, ``lfo.train
+    model.all_actions=true``): ``others/<action>/progress``, or ``progress`` where it is its task."""
+    from lfo.core.limits import read_json
+    from lfo.pipeline.stages.models import progress_dir
+
+    own = artifacts / action
+    metrics = artifacts / "metrics.json"
+    if (own / "progress").is_dir() or not metrics.is_file():
+        return own / "progress", own
+    return progress_dir(artifacts, action, read_json(metrics).get("action")), artifacts
+
+
 def success_knot(ap: argparse.ArgumentParser, text: str | None, full_at: float) -> tuple[float, float] | None:
     """``--success GRADE,PROGRESS`` as a knot inside 0..full_at x 0..1 (lfo.feedback's ``success=``), or None."""
     if not text:
@@ -106,7 +122,9 @@ def success_knot(ap: argparse.ArgumentParser, text: str | None, full_at: float) 
 
 def main(argv: list[str]) -> dict:
     ap = argparse.ArgumentParser(prog="grades_cv.py", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--artifacts", required=True, help="folder with <action>/progress models (lfo.train's artifacts/)")
+    ap.add_argument("--artifacts", required=True,
+                    help="folder with <action>/progress models (lfo.train's artifacts/), or one models-stage "
+                         "folder with every action's (generalisation.py's seed<k>/)")
     ap.add_argument("--ratings", default=str(REPO.parent / "shared/data/human_grades/ratings.json"))
     ap.add_argument("--data", default=str(REPO.parent / "shared/data/ecat"), help="the captures to replay")
     ap.add_argument("--folds", type=int, default=5)
@@ -177,8 +195,9 @@ def main(argv: list[str]) -> dict:
     for seed in seeds:
         rb, ra = [], []
         for action in actions:
-            model_dir = version_dir(Path(args.artifacts) / action / "progress", args.version)
-            replay, takes = gf.split_replay(Path(args.artifacts) / action, captures)
+            progress, split = model_folders(Path(args.artifacts), action)
+            model_dir = version_dir(progress, args.version)
+            replay, takes = gf.split_replay(split, captures)
             b, a, drift, share, set_drift = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed,
                                                      settings, sets)
             shares[action] += share

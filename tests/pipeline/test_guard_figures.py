@@ -39,3 +39,20 @@ def test_the_cv_script_refuses_a_bad_knot_or_figure_before_reading_anything(tmp_
     err = capsys.readouterr().err
     assert says in err and "Traceback" not in err
     assert not (tmp_path / "cv").exists()
+
+
+def test_the_cv_script_finds_each_actions_model_in_either_layout(tmp_path):
+    """Per task (``artifacts/<action>/progress``, lfo.train's) and one models-stage folder holding every
+    action (generalisation.py's ``seed0/``: the task's model in ``progress/``, the rest in ``others/``)."""
+    import json
+
+    cv = _cv()
+    per_task = tmp_path / "artifacts"
+    (per_task / "past" / "progress").mkdir(parents=True)
+    assert cv.model_folders(per_task, "past") == (per_task / "past" / "progress", per_task / "past")
+    stage = tmp_path / "seed0"
+    (stage / "progress").mkdir(parents=True)
+    (stage / "others" / "past" / "progress").mkdir(parents=True)
+    (stage / "metrics.json").write_text(json.dumps({"action": "around", "split": {"test_demos": []}}))
+    assert cv.model_folders(stage, "around") == (stage / "progress", stage)
+    assert cv.model_folders(stage, "past") == (stage / "others" / "past" / "progress", stage)
