@@ -77,18 +77,16 @@ def main(cfg) -> int:
 
 
 def success_knot(cfg) -> tuple[float, float] | None:
-    """``success=[GRADE, PROGRESS]``: the knot of the grade-to-level map, checked (a grade inside
-    0..full_at, a progress inside 0..1), or None for the linear map."""
+    """``success=[GRADE, PROGRESS]``: the knot of the grade-to-level map, checked
+    (:func:`lfo.models.update.checked_knot`), or None for the linear map."""
+    from lfo.models.update import checked_knot
+
     if cfg.success is None:
         return None
     try:
-        grade, progress = (float(v) for v in cfg.success)
-    except (TypeError, ValueError):
-        raise InputError(f"success={cfg.success!r}: expected [GRADE, PROGRESS], e.g. success=[7,0.8]") from None
-    if not (0.0 < grade < float(cfg.full_at) and 0.0 < progress < 1.0):
-        raise InputError(f"success={[grade, progress]}: the grade must lie inside 0..full_at ({cfg.full_at}) "
-                         "and the progress inside 0..1")
-    return grade, progress
+        return checked_knot(cfg.success, float(cfg.full_at))
+    except ValueError as e:
+        raise InputError(f"success={cfg.success!r}: {e}") from None
 
 
 def from_ratings(cfg, action: str) -> int:

@@ -33,26 +33,30 @@ sys.path.insert(0, str(REPO))  # noqa: E402  (run from anywhere, without install
 ACTIONS = ("closer", "away", "next_to", "past", "around")
 
 
+#: The generalisation table's figures whose change after the update is reported.
+SET_FIGURES = ("final_ge_0.8", "final_ge_0.8_rule_1", "auc_other")
+
+
 def set_figures(model, sets: dict) -> dict:
-    """The model's generalisation-table figures (its action's "final >= 0.8" and AUC vs the other
-    actions) on each named set of takes that holds takes of its action."""
+    """The model's generalisation-table figures (:func:`lfo.evaluate.generalisation.figures` for its
+    action: "final >= 0.8", on all its takes and on those its rule grades 1, AUC vs the other actions,
+    and the takes counted) on each named set of takes that holds takes of its action."""
     from lfo.evaluate import generalisation as gen
 
     out = {}
     for name, demos in sets.items():
         f = gen.figures({model.action: model}, None, demos)["actions"].get(model.action)
         if f:
-            out[name] = {"final_ge_0.8": f["final_ge_0.8"], "final_ge_0.8_rule_1": f["final_ge_0.8_rule_1"],
-                         "auc_other": f["auc_other"]}
+            out[name] = f
     return out
 
 
 def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings: dict,
-             sets: dict | None = None) -> tuple[list, list, list, list, list]:
+             sets: dict | None = None) -> tuple[list, list, list, list, list, dict]:
     """Rows (before, after) of every rating, each predicted by the fold that held it out, the
     change of the held-out takes' figures per fold (what the update made the model forget), the
-    share of each fold's update the forgetting guard let through, and the change of the
-    generalisation table's figures on ``sets`` per fold."""
+    share of each fold's update the forgetting guard let through, the change of the
+    generalisation table's figures on ``sets`` per fold, and the figures before the update."""
     from lfo.evaluate.grades import rating_rows as rows
     from lfo.models.progress import ProgressModel
     from lfo.pipeline.grades_feedback import graded, guarded_update, held_out_figures
@@ -76,9 +80,10 @@ def held_out(ratings, model_dir, replay, takes, folds: int, seed: int, settings:
         if base and now:
             drift.append({key: now[key] - base[key] for key in base if key in now})
         now_sets = set_figures(model, sets or {})
-        set_drift.append({n: {k: now_sets[n][k] - f[k] for k in f if f[k] is not None and now_sets[n][k] is not None}
+        set_drift.append({n: {k: now_sets[n][k] - f[k] for k in SET_FIGURES
+                              if f[k] is not None and now_sets[n][k] is not None}
                           for n, f in base_sets.items()})
-    return before, after, drift, shares, set_drift
+    return before, after, drift, shares, set_drift, base_sets
 
 
 def mean_tables(tables: list[dict]) -> dict:
@@ -108,16 +113,15 @@ def model_folders(artifacts: Path, action: str) -> tuple[Path, Path]:
 
 
 def success_knot(ap: argparse.ArgumentParser, text: str | None, full_at: float) -> tuple[float, float] | None:
-    """``--success GRADE,PROGRESS`` as a knot inside 0..full_at x 0..1 (lfo.feedback's ``success=``), or None."""
+    """``--success GRADE,PROGRESS`` checked as lfo.feedback's ``success=`` is, or None."""
+    from lfo.models.update import checked_knot
+
     if not text:
         return None
     try:
-        grade, progress = (float(v) for v in text.split(","))
-    except ValueError:
-        ap.error(f"--success {text!r}: expected GRADE,PROGRESS, e.g. 7,0.8")
-    if not (0.0 < grade < full_at and 0.0 < progress < 1.0):
-        ap.error(f"--success {text!r}: the grade must lie inside 0..{full_at:g} and the progress inside 0..1")
-    return grade, progress
+        return checked_knot(text.split(","), full_at)
+    except ValueError as e:
+        ap.error(f"--success {text!r}: {e}")
 
 
 def main(argv: list[str]) -> dict:
@@ -192,14 +196,16 @@ def main(argv: list[str]) -> dict:
     t0 = time.perf_counter()
     befores, afters, drifts, shares = [], [], {a: [] for a in actions}, {a: [] for a in actions}
     set_drifts: dict = {a: [] for a in actions}
+    set_takes: dict = {}  # action -> set -> [its takes, those its rule grades 1]
     for seed in seeds:
         rb, ra = [], []
         for action in actions:
             progress, split = model_folders(Path(args.artifacts), action)
             model_dir = version_dir(progress, args.version)
             replay, takes = gf.split_replay(split, captures)
-            b, a, drift, share, set_drift = held_out(ratings.of(action), model_dir, replay, takes, args.folds, seed,
-                                                     settings, sets)
+            b, a, drift, share, set_drift, base_sets = held_out(ratings.of(action), model_dir, replay, takes,
+                                                                args.folds, seed, settings, sets)
+            set_takes[action] = {n: [f["n_own"], f["n_own_rule_1"]] for n, f in base_sets.items()}
             shares[action] += share
             set_drifts[action] += set_drift
             rb += b
@@ -218,6 +224,7 @@ def main(argv: list[str]) -> dict:
               "generalisation_change": {a: {n: {k: float(np.mean([d[n][k] for d in ds if k in d.get(n, {})]))
                                                 for k in ds[0][n]} for n in ds[0]}
                                         for a, ds in set_drifts.items() if ds and ds[0]},
+              "generalisation_takes": set_takes,
               "seconds": round(time.perf_counter() - t0, 1)}
     out = Path(args.out)
     write_json(out / "grades_cv.json", result)
@@ -233,13 +240,10 @@ def main(argv: list[str]) -> dict:
             md += ("\nChange of the generalisation table's figures after the update (mean over folds):\n\n"
                    "| | set | takes of the action (the rule grades 1) | final >= 0.8 | on those the rule grades 1 "
                    "| AUC vs other |\n|---|---|---|---|---|---|\n")
-            from lfo.evaluate.rules import evaluate
-
             for a, by_set in result["generalisation_change"].items():
                 for n, ch in by_set.items():
-                    own = [d for d in sets[n] if d.action == a]
-                    done = sum(evaluate(d, a) >= 1.0 for d in own)
-                    md += (f"| {a} | {n} | {len(own)} ({done}) | {ch.get('final_ge_0.8', float('nan')):+.3f} | "
+                    own, done = set_takes[a][n]
+                    md += (f"| {a} | {n} | {own} ({done}) | {ch.get('final_ge_0.8', float('nan')):+.3f} | "
                            f"{ch.get('final_ge_0.8_rule_1', float('nan')):+.3f} | "
                            f"{ch.get('auc_other', float('nan')):+.3f} |\n")
         md += ("\nShare of the update the forgetting guard let through (mean over folds): "

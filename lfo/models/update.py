@@ -88,6 +88,18 @@ def save_next_version(model: ProgressModel, model_dir: str | os.PathLike, out_ro
     return folder
 
 
+def checked_knot(values, full_at: float = 10.0) -> tuple[float, float]:
+    """``values`` as a ``(grade, progress)`` knot for :func:`grade_levels`: two numbers, the grade
+    inside 0..full_at and the progress inside 0..1 (ValueError saying which is wrong)."""
+    try:
+        grade, progress = (float(v) for v in values)
+    except (TypeError, ValueError):
+        raise ValueError("expected GRADE,PROGRESS, e.g. 7,0.8") from None
+    if not (0.0 < grade < full_at and 0.0 < progress < 1.0):
+        raise ValueError(f"the grade must lie inside 0..{full_at:g} and the progress inside 0..1")
+    return grade, progress
+
+
 def grade_levels(means, full_at: float = 10.0, success: tuple[float, float] | None = None) -> list[float]:
     """The final progress each mean grade (0..10) is pulled to: linear up to ``full_at`` (= 1),
     or, with ``success = (grade, progress)``, piecewise linear through that knot, so that the grade
