@@ -35,7 +35,7 @@ def main(cfg) -> int:
     from lfo.review.store import Store
 
     action = parse_action(cfg.task.action)
-    success_knot(cfg)  # checked before anything is read
+    success_knot(cfg), guard_watch(cfg)  # checked before anything is read
     if cfg.ratings is not None:
         return from_ratings(cfg, action)
     db = Path(str(cfg.db)).expanduser().resolve()
@@ -64,7 +64,7 @@ def main(cfg) -> int:
         data=None if cfg.data is None else str(cfg.data),
         grade_options={"epochs": int(cfg.grade_epochs), "rank_weight": float(cfg.rank_weight),
                        "point_weight": float(cfg.point_weight), "full_at": float(cfg.full_at),
-                       "success": success_knot(cfg)})
+                       "success": success_knot(cfg), "watch_every": guard_watch(cfg)})
     learnt = (f"{res.graded} graded clips learnt by their grades ({res.marked} marked steps as negatives)"
               if res.objective == "grades" else
               f"{res.positives} positives, {res.negatives} negatives ({res.marked} from marked steps)")
@@ -89,6 +89,14 @@ def success_knot(cfg) -> tuple[float, float] | None:
         raise InputError(f"success={cfg.success!r}: {e}") from None
 
 
+def guard_watch(cfg) -> int:
+    """``guard_watch=K``: every K-th training take of each action watched by the guard, not replayed (0 = off)."""
+    k = int(cfg.guard_watch)
+    if k < 0 or k == 1:
+        raise InputError(f"guard_watch={k}: expected 0 (off) or K >= 2 (every K-th take watched)")
+    return k
+
+
 def from_ratings(cfg, action: str) -> int:
     """``ratings=FILE``: a new progress-model version from the file's grades (no database needed)."""
     from lfo.pipeline.grades_feedback import run_grades_feedback
@@ -100,7 +108,7 @@ def from_ratings(cfg, action: str) -> int:
         Path(str(cfg.ratings)).expanduser().resolve(), action, artifacts,
         data=None if cfg.data is None else str(cfg.data), epochs=int(cfg.grade_epochs), lr=float(cfg.lr),
         rank_weight=float(cfg.rank_weight), point_weight=float(cfg.point_weight), full_at=float(cfg.full_at),
-        success=success_knot(cfg), seed=int(cfg.seed),
+        success=success_knot(cfg), guard_watch=guard_watch(cfg), seed=int(cfg.seed),
         render=bool(cfg.render), render_options={"agent": agent_name, "params": params, "view": cfg.view or "topdown",
                                                  "sim": str(cfg.sim), "inset": bool(cfg.inset), "width": int(cfg.width),
                                                  "height": int(cfg.height), "time_budget": cfg.time_budget})

@@ -3,7 +3,7 @@
 
 ``python scripts/grades_cv.py --artifacts DIR [--ratings ../shared/data/human_grades/ratings.json]
 [--data ../shared/data/ecat] [--folds 5] [--seeds 0,1] [--version v1] [--out DIR] [--epochs 8 ...]
-[--guard 0.02] [--guard-styles 0] [--recordings ../shared/data/ecat_learning] [--styles 4]``
+[--guard 0.02] [--guard-styles 0] [--guard-watch 4] [--recordings ../shared/data/ecat_learning] [--styles 4]``
 
 For each action, its rated demonstrations are split by demonstration into ``--folds`` folds
 (shuffled per seed). For each fold the action's model (``DIR/<action>/progress``, or in one
@@ -153,6 +153,9 @@ def main(argv: list[str]) -> dict:
     ap.add_argument("--guard-figures", default=None,
                     help="comma-separated figures the guard holds on the replayed captures (default: "
                          "final_ge_0.8_fraction,auc_other,auc_reversed)")
+    ap.add_argument("--guard-watch", type=int, default=None,
+                    help="every K-th training take of each action kept out of the replay for the guard to "
+                         "watch (default: lfo.pipeline.grades_feedback.GUARD_WATCH; 0 = replay them all)")
     ap.add_argument("--out", default="grades_cv")
     args = ap.parse_args(argv)
 
@@ -171,7 +174,8 @@ def main(argv: list[str]) -> dict:
                 "point_weight": gf.POINT_WEIGHT if args.point_weight is None else args.point_weight,
                 "full_at": args.full_at or gf.FULL_AT,
                 "success": success_knot(ap, args.success, args.full_at or gf.FULL_AT),
-                "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard)}
+                "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard),
+                "watch_every": gf.GUARD_WATCH if args.guard_watch is None else args.guard_watch}
     if args.guard_figures:
         try:
             settings["figures"] = gf.checked_figures(f.strip() for f in args.guard_figures.split(","))

@@ -223,6 +223,8 @@ class FeedbackConfig:
     full_at: float = 10.0  # the grade objective: the mean grade (0..10) whose final-progress target is 1
     success: Optional[list] = None  # the grade objective: [grade, progress] knot of the grade-to-level map
     #   (e.g. [7, 0.8]: a mean grade of 7 is pulled to final progress 0.8); null = linear
+    guard_watch: int = 0  # the forgetting guard: every K-th training take of each action watched, not
+    #   replayed (0 = off; docs/models.md "Human grades")
 
 
 @dataclass

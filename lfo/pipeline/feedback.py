@@ -167,7 +167,8 @@ def grade_update(fb: FeedbackSets, model_dir: Path, artifacts: Path, *, data: st
                              progress_bar=progress_bar, **settings)
     return save_next_version(model, model_dir, artifacts / "progress", hist, objective="grades",
                              rated=len(fb.graded), marked=len(fb.marked_parts), replay=len(replay),
-                             guard_share=(hist.get("guard") or {}).get("share"), **settings)
+                             guard_share=(hist.get("guard") or {}).get("share"),
+                             guard_watched=(hist.get("guard") or {}).get("watched"), **settings)
 
 
 def feedback_sets(store, action: str, positive_above: float = 7.0, negative_below: float = 3.0,

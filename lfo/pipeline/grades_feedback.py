@@ -86,6 +86,14 @@ GUARDED = ("final_ge_0.8_fraction", "auc_other", "auc_reversed")
 #: seed, so this set is never the one reported. Off by default: measured, it cost the pooled
 #: Spearman 0.654 -> 0.56-0.60 and still did not hold the table's 24-take figures (docs/models.md).
 GUARD_STYLE_SEED = 7919
+#: The guard's unanchored takes (``guard_watch``): with K > 0, every K-th training take of each
+#: action is kept out of the replay and watched instead (their mean final progress and "final >= 0.8").
+#: The replayed takes are anchored by the update itself and barely move; takes it does not anchor
+#: move as new takes do. Off by default. Measured with K = 4 (docs/models.md): the table's losses
+#: shrink (away's styles -0.125 -> -0.058, closer's recordings -0.10 -> -0.076) for pooled rho
+#: 0.744 -> 0.729, but a small set of grades may be vetoed whole (the mean of a few watched takes
+#: must hold within the guard's 0.02).
+GUARD_WATCH = 0
 #: The shares of the update tried, largest first, until the guard holds (0 = the model as it was).
 MIXES = (1.0, 0.75, 0.5, 0.35, 0.2, 0.1, 0.0)
 
@@ -110,7 +118,7 @@ def checked_figures(figures) -> tuple[str, ...]:
 
 
 def guarded_update(model, graded: list, replay: list, *, guard: float | None = GUARD, styles: list | None = None,
-                   figures: tuple[str, ...] = GUARDED, **settings) -> dict:
+                   figures: tuple[str, ...] = GUARDED, watch_every: int = GUARD_WATCH, **settings) -> dict:
     """:func:`lfo.models.update.fine_tune_with_grades`, then the forgetting guard; the history,
     with the guard's ``{"share", "before", "after"}``.
 
@@ -121,15 +129,20 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     weights with their start keeps what the start knew: WiSE-FT, Wortsman et al. 2022). Guarded
     are :data:`GUARDED` on the replayed captures (the training takes, never the held-out ones)
     and, given ``styles`` (:func:`guard_styles`), "final >= 0.8" and AUC vs the other actions on
-    them. ``guard=None`` takes the whole update.
+    them; and, with ``watch_every`` > 0, the mean final progress and "final >= 0.8" of the takes
+    :func:`watched_apart` keeps out of the replay. ``guard=None`` takes the whole update, and
+    replays every take.
     """
     import copy
 
     from lfo.models.update import fine_tune_with_grades
 
     figures = checked_figures(figures)
+    watch = []
+    if guard is not None:
+        replay, watch = watched_apart(replay, watch_every)
     old = copy.deepcopy(model.net.state_dict())
-    base = guard_figures(model, replay, styles, figures) if guard is not None else None
+    base = guard_figures(model, replay, styles, figures, watch) if guard is not None else None
     hist = fine_tune_with_grades(model, graded, replay, **settings)
     if base is None:
         return hist
@@ -137,23 +150,45 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     for share in MIXES:
         model.net.load_state_dict({k: (1 - share) * old[k] + share * new[k] if old[k].is_floating_point() else new[k]
                                    for k in old})
-        now = guard_figures(model, replay, styles, figures)
+        now = guard_figures(model, replay, styles, figures, watch)
         if all(now[k] >= base[k] - guard for k in base):
             break
     model.net.eval()
-    hist["guard"] = {"share": share, "max_drop": guard, "styles": len(styles or []), "before": base, "after": now}
+    hist["guard"] = {"share": share, "max_drop": guard, "styles": len(styles or []), "watched": len(watch),
+                     "before": base, "after": now}
     return hist
 
 
-def guard_figures(model, replay: list, styles: list | None, figures: tuple[str, ...] = GUARDED) -> dict:
-    """The guarded figures: :data:`GUARDED` on ``replay``, and ``styles/final_ge_0.8`` and
-    ``styles/auc_other`` (the generalisation table's) on ``styles`` where it holds the action's takes."""
+def watched_apart(replay: list, every: int = GUARD_WATCH) -> tuple[list, list]:
+    """(replayed, watched): every ``every``-th take of each action, in order, kept out of the replay
+    for the guard to watch (``every`` <= 0: none)."""
+    if every <= 0:
+        return list(replay), []
+    seen: dict = {}
+    kept, watched = [], []
+    for d in replay:
+        seen[d.action] = seen.get(d.action, 0) + 1
+        (watched if seen[d.action] % every == 0 else kept).append(d)
+    return kept, watched
+
+
+def guard_figures(model, replay: list, styles: list | None, figures: tuple[str, ...] = GUARDED,
+                  watch: list | None = None) -> dict:
+    """The guarded figures: :data:`GUARDED` on ``replay``; ``styles/final_ge_0.8`` and
+    ``styles/auc_other`` (the generalisation table's) on ``styles`` where it holds the action's takes;
+    ``watch/final_mean`` and ``watch/final_ge_0.8`` on the action's takes in ``watch``."""
+    import numpy as np
+
     from lfo.evaluate import generalisation as gen
 
     out = _guarded(model, replay, figures)
     if styles:
         f = gen.figures({model.action: model}, None, styles)["actions"].get(model.action) or {}
         out.update({f"styles/{k}": float(f[k]) for k in ("final_ge_0.8", "auc_other") if f.get(k) is not None})
+    own = [d for d in watch or [] if d.action == model.action]
+    if own:
+        finals = np.asarray(model.final_progress(own))
+        out.update({"watch/final_mean": float(finals.mean()), "watch/final_ge_0.8": float(np.mean(finals >= 0.8))})
     return out
 
 
@@ -188,7 +223,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
                         epochs: int = EPOCHS, lr: float = LR, rank_weight: float = RANK_WEIGHT,
                         point_weight: float = POINT_WEIGHT, full_at: float = FULL_AT,
                         success: tuple[float, float] | None = None, seed: int = 0,
-                        guard: float | None = GUARD, render: bool = False,
+                        guard: float | None = GUARD, guard_watch: int = GUARD_WATCH, render: bool = False,
                         render_options: dict | None = None, progress_bar: bool = True) -> GradesFeedback:
     """The update (see the module docstring); every input is checked before the model is loaded."""
     from lfo.core.ratings import load_ratings
@@ -215,7 +250,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
     held_before = held_out_figures(model, test)
     hist = guarded_update(model, graded(mine, ratings.scale), replay, guard=guard, epochs=epochs, lr=lr,
                           rank_weight=rank_weight, point_weight=point_weight, full_at=full_at, success=success,
-                          seed=seed, progress_bar=progress_bar)
+                          watch_every=guard_watch, seed=seed, progress_bar=progress_bar)
     after = table(rating_rows(mine, model.final_progress(demos)), seed)
     held_after = held_out_figures(model, test)
     parent = model.version
@@ -228,7 +263,7 @@ def run_grades_feedback(ratings_path: Path, action: str, artifacts: Path, *, dat
                                           "settings": {"epochs": epochs, "lr": lr, "rank_weight": rank_weight,
                                                        "point_weight": point_weight, "full_at": full_at,
                                                        "success": list(success) if success else None, "seed": seed,
-                                                       "guard": guard},
+                                                       "guard": guard, "guard_watch": guard_watch},
                                           "guard": hist.get("guard"),
                                           "in_sample": {"before": before, "after": after},
                                           "held_out": {"takes": len(test), "before": held_before, "after": held_after},

@@ -44,7 +44,7 @@ def test_the_guard_keeps_the_captures_figures_where_the_grades_would_drag_them(m
     guarded = copy.deepcopy(base_model)
     before = guard_figures(base_model, demos, styles)
     hist_free = guarded_update(free, _contradicting(demos), demos, guard=None, **settings)
-    hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, styles=styles, **settings)
+    hist = guarded_update(guarded, _contradicting(demos), demos, guard=0.02, styles=styles, watch_every=0, **settings)
     unguarded = _guarded(free, demos)
     assert "guard" not in hist_free
     assert any(unguarded[k] < before[k] - 0.02 for k in GUARDED), (before, unguarded)  # the grades do drag them
@@ -79,9 +79,29 @@ def test_the_guard_holds_the_figures_it_is_told_to(model_and_takes):
     model = copy.deepcopy(base_model)
     settings = {"epochs": 4, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0,
                 "success": (7.0, 0.8), "seed": 0}
-    hist = guarded_update(model, _contradicting(demos), demos, guard=0.02, figures=figures, **settings)
+    hist = guarded_update(model, _contradicting(demos), demos, guard=0.02, figures=figures, watch_every=0,
+                          **settings)
     g = hist["guard"]
     assert set(g["before"]) == set(figures) == set(g["after"])
     assert all(g["after"][k] >= g["before"][k] - 0.02 for k in figures), g
     held = held_out_figures(base_model, demos)
     assert "final_ge_0.8_fraction_rule_1" in HELD_OUT_KEYS and 0.0 <= held["final_ge_0.8_fraction_rule_1"] <= 1.0
+
+
+def test_the_guard_watches_training_takes_it_keeps_out_of_the_replay(model_and_takes):
+    """With ``watch_every=K`` every K-th training take of each action is not replayed but watched: the
+    guard holds their mean final progress and "final >= 0.8", which the update does not anchor."""
+    from lfo.pipeline.grades_feedback import GUARD_WATCH, guarded_update, watched_apart
+
+    base_model, demos = model_and_takes
+    kept, watched = watched_apart(demos, 4)
+    own = [d for d in demos if d.action == "closer"]
+    assert len(kept) + len(watched) == len(demos) and not {id(d) for d in kept} & {id(d) for d in watched}
+    assert sum(d.action == "closer" for d in watched) == len(own) // 4
+    assert watched_apart(demos, 0) == (demos, []) and GUARD_WATCH == 0  # off by default
+    settings = {"epochs": 12, "lr": 3e-3, "rank_weight": 0.25, "point_weight": 2.0, "full_at": 10.0, "seed": 0}
+    model = copy.deepcopy(base_model)
+    g = guarded_update(model, _contradicting(demos), demos, guard=0.02, watch_every=4, **settings)["guard"]
+    assert g["watched"] == len(watched)
+    assert {"watch/final_mean", "watch/final_ge_0.8"} <= set(g["before"])
+    assert all(g["after"][k] >= g["before"][k] - 0.02 for k in g["before"]), g

@@ -127,6 +127,16 @@ def test_a_bad_success_knot_is_refused_before_anything_is_read(tmp_path, knot):
     assert not (tmp_path / "a").exists()
 
 
+@pytest.mark.parametrize("k", ["1", "-2"])
+def test_a_bad_guard_watch_is_refused_before_anything_is_read(tmp_path, k):
+    run = subprocess.run([sys.executable, "-m", "lfo.feedback", "task=around", f"ratings={tmp_path / 'none.json'}",
+                          f"guard_watch={k}", f"artifacts={tmp_path / 'a'}"], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=300)
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1 and "guard_watch=" in lines[0], run.stderr
+    assert not (tmp_path / "a").exists()
+
+
 def _grades(study):
     return [[g["grade"] for g in r["grades"]] for r in json.loads(study["path"].read_text())["ratings"]]
 
