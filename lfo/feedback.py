@@ -35,7 +35,8 @@ def main(cfg) -> int:
     from lfo.review.store import Store
 
     action = parse_action(cfg.task.action)
-    success_knot(cfg), guard_watch(cfg)  # checked before anything is read
+    success_knot(cfg)  # both checked before anything is read
+    guard_watch(cfg)
     if cfg.ratings is not None:
         return from_ratings(cfg, action)
     db = Path(str(cfg.db)).expanduser().resolve()
@@ -90,11 +91,14 @@ def success_knot(cfg) -> tuple[float, float] | None:
 
 
 def guard_watch(cfg) -> int:
-    """``guard_watch=K``: every K-th training take of each action watched by the guard, not replayed (0 = off)."""
-    k = int(cfg.guard_watch)
-    if k < 0 or k == 1:
-        raise InputError(f"guard_watch={k}: expected 0 (off) or K >= 2 (every K-th take watched)")
-    return k
+    """``guard_watch=K``: every K-th training take of each action watched by the guard, not replayed
+    (0 = off), checked (:func:`lfo.pipeline.grades_feedback.checked_watch`)."""
+    from lfo.pipeline.grades_feedback import checked_watch
+
+    try:
+        return checked_watch(cfg.guard_watch)
+    except ValueError as e:
+        raise InputError(f"guard_watch={e}") from None
 
 
 def from_ratings(cfg, action: str) -> int:

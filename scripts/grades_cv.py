@@ -176,6 +176,10 @@ def main(argv: list[str]) -> dict:
                 "success": success_knot(ap, args.success, args.full_at or gf.FULL_AT),
                 "guard": gf.GUARD if args.guard is None else (None if args.guard < 0 else args.guard),
                 "watch_every": gf.GUARD_WATCH if args.guard_watch is None else args.guard_watch}
+    try:
+        settings["watch_every"] = gf.checked_watch(settings["watch_every"])
+    except ValueError as e:
+        ap.error(f"--guard-watch {e}")
     if args.guard_figures:
         try:
             settings["figures"] = gf.checked_figures(f.strip() for f in args.guard_figures.split(","))

@@ -159,6 +159,14 @@ def guarded_update(model, graded: list, replay: list, *, guard: float | None = G
     return hist
 
 
+def checked_watch(every) -> int:
+    """``every`` as the guard's watch step: 0 (off) or K >= 2 (K = 1 would replay nothing)."""
+    k = int(every)
+    if k < 0 or k == 1:
+        raise ValueError(f"{k}: expected 0 (off) or K >= 2 (every K-th take watched)")
+    return k
+
+
 def watched_apart(replay: list, every: int = GUARD_WATCH) -> tuple[list, list]:
     """(replayed, watched): every ``every``-th take of each action, in order, kept out of the replay
     for the guard to watch (``every`` <= 0: none)."""

@@ -30,7 +30,8 @@ def _cv():
 @pytest.mark.parametrize("flags, says", [(["--success", "7"], "GRADE,PROGRESS"),
                                          (["--success", "7,1.5"], "inside 0..1"),
                                          (["--success", "12,0.8"], "inside 0..10"),
-                                         (["--guard-figures", "auc_other,auc_othr"], "auc_othr")])
+                                         (["--guard-figures", "auc_other,auc_othr"], "auc_othr"),
+                                         (["--guard-watch", "1"], "K >= 2")])
 def test_the_cv_script_refuses_a_bad_knot_or_figure_before_reading_anything(tmp_path, capsys, flags, says):
     with pytest.raises(SystemExit) as stop:
         _cv().main(["--artifacts", str(tmp_path / "none"), "--ratings", str(tmp_path / "none.json"),
